@@ -32,6 +32,7 @@ mod ecd_text;
 mod error;
 mod options;
 mod prophesee;
+mod rosbag;
 
 pub use check::{BackwardsStep, DecodeStats};
 pub use detect::{detect_format, Format};
@@ -41,6 +42,9 @@ pub use options::{OpenOptions, TimeOrder};
 pub use prophesee::dat::DatReader;
 pub use prophesee::header::{PropheseeHeader, RawEncoding};
 pub use prophesee::raw::RawReader;
+pub use rosbag::index::{bag_connections, BagConnection};
+pub use rosbag::messages::EventMessageType;
+pub use rosbag::reader::BagEventReader;
 
 use eventlab_core::{EventChunk, EventSource, StreamInfo};
 use std::path::Path;
@@ -103,6 +107,7 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<AnyReader, FormatError> {
             Box::new(RawReader::open(path, &OpenOptions { format: Some(format), ..opts.clone() })?)
         }
         Format::Dat => Box::new(DatReader::open(path, opts)?),
+        Format::RosBag => Box::new(BagEventReader::open(path, opts)?),
         other => {
             return Err(FormatError::Unsupported {
                 path: path.to_path_buf(),

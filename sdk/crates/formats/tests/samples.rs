@@ -51,3 +51,18 @@ fn evt2_raw_gen3() {
     assert_eq!(r.stats().events_without_time, 0);
     eprintln!("evt2: {s:?} stats {:?}", r.stats());
 }
+
+#[test]
+fn event_packet_evt3_bag() {
+    let path = samples().join("rosbag/event_camera_msgs_evt3_640x480.bag");
+    let mut r = open(&path, &OpenOptions::new()).unwrap();
+    assert_eq!(r.format(), Format::RosBag);
+    assert_eq!(r.info().time_unit, TimeUnit::Ns);
+    assert_eq!(r.info().sensor, Some(SensorSize::new(640, 480)));
+    let s = summarize(&mut r, 65_536).unwrap();
+    eprintln!("bag: {s:?} stats {:?}", r.stats());
+    assert_eq!(s.n, 343_474);
+    let span = s.last.unwrap() - s.first.unwrap();
+    assert!((2_075_000_000..2_085_000_000).contains(&span), "span {span} ns, SOURCES.md says 2.08 s");
+    assert_eq!(r.stats().backwards, 0);
+}
