@@ -25,6 +25,7 @@
 //! them costs a few hundred lines each, builds in seconds with only pure-Rust decompressors,
 //! and lets every error name the file and offset.
 
+mod aedat4;
 mod check;
 mod decimal;
 mod detect;
@@ -34,6 +35,8 @@ mod options;
 mod prophesee;
 mod rosbag;
 
+pub use aedat4::reader::{Aedat4Compression, Aedat4Reader};
+pub use aedat4::xml::StreamDescription;
 pub use check::{BackwardsStep, DecodeStats};
 pub use detect::{detect_format, Format};
 pub use ecd_text::EcdTextReader;
@@ -108,6 +111,7 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<AnyReader, FormatError> {
         }
         Format::Dat => Box::new(DatReader::open(path, opts)?),
         Format::RosBag => Box::new(BagEventReader::open(path, opts)?),
+        Format::Aedat4 => Box::new(Aedat4Reader::open(path, opts)?),
         other => {
             return Err(FormatError::Unsupported {
                 path: path.to_path_buf(),

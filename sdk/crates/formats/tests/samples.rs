@@ -66,3 +66,27 @@ fn event_packet_evt3_bag() {
     assert!((2_075_000_000..2_085_000_000).contains(&span), "span {span} ns, SOURCES.md says 2.08 s");
     assert_eq!(r.stats().backwards, 0);
 }
+
+fn check_aedat4(file: &str, sensor: SensorSize, n: u64, span_us: std::ops::Range<i64>) {
+    let path = samples().join(file);
+    let mut r = open(&path, &OpenOptions::new()).unwrap();
+    assert_eq!(r.format(), Format::Aedat4);
+    assert_eq!(r.info().time_unit, TimeUnit::Us);
+    assert_eq!(r.info().sensor, Some(sensor));
+    let s = summarize(&mut r, 10_000).unwrap();
+    eprintln!("{file}: {s:?} stats {:?}", r.stats());
+    assert_eq!(s.n, n);
+    let span = s.last.unwrap() - s.first.unwrap();
+    assert!(span_us.contains(&span), "span {span} µs");
+    assert_eq!(r.stats().backwards, 0);
+}
+
+#[test]
+fn aedat4_davis346() {
+    check_aedat4("aedat4/davis346.aedat4", SensorSize::new(346, 260), 78_830, 2_355_000..2_365_000);
+}
+
+#[test]
+fn aedat4_dvxplorer() {
+    check_aedat4("aedat4/dvxplorer_320x240.aedat4", SensorSize::new(320, 240), 111_954, 585_000..595_000);
+}
