@@ -14,12 +14,15 @@
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod file;
 pub mod generate;
 pub mod hot_pixels;
 pub mod params;
+pub mod pipeline;
 pub mod subsample;
 
 pub use error::FramesError;
+pub use file::{FramesFile, FramesMeta, FramesWriter};
 pub use generate::{
     generate_frames, generate_frames_prefetched, generate_in_memory, FrameBuilder, FrameLayout,
     FrameSink, GenerationStats,
@@ -28,3 +31,4 @@ pub use hot_pixels::HotPixelSet;
 pub use params::{
     FrameMode, FrameParams, HotPixelDetection, HotPixelParams, PolarityMode, StartOffset,
 };
+pub use pipeline::build_frames_file;

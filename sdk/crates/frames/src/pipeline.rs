@@ -1,0 +1,37 @@
+//! One call from an event source to a finished frames file.
+//!
+//! Sources are opened through a closure because hot-pixel detection needs its own pass over
+//! the recording before the framing pass, and an [`EventSource`] is read once.
+
+use eventlab_core::EventSource;
+use std::path::{Path, PathBuf};
+
+use crate::file::{FramesMeta, FramesWriter};
+use crate::generate::{generate_frames_prefetched, layout_for};
+use crate::hot_pixels::resolve_hot_pixels;
+use crate::{FrameParams, FramesError, GenerationStats};
+
+/// Generates the frames of the source that `open_source` opens and writes them to `dest`
+/// (atomically). `source_checksum` and `cache_key` are recorded in the file.
+pub fn build_frames_file<S: EventSource + Send>(
+    open_source: &mut dyn FnMut() -> Result<S, FramesError>,
+    params: &FrameParams,
+    source_checksum: &str,
+    cache_key: &str,
+    dest: &Path,
+) -> Result<(PathBuf, GenerationStats), FramesError> {
+    params.validate()?;
+    let mut source = open_source()?;
+    let layout = layout_for(source.info(), params)?;
+    let hot = resolve_hot_pixels(&params.hot_pixels, layout.sensor, open_source)?;
+    let meta = FramesMeta {
+        params: params.clone(),
+        source_checksum: source_checksum.to_string(),
+        cache_key: cache_key.to_string(),
+        hot_pixels: hot.pixels(),
+    };
+    let mut writer = FramesWriter::create(dest, layout, meta)?;
+    let stats = generate_frames_prefetched(&mut source, params, hot, &mut writer)?;
+    let path = writer.finish(&stats)?;
+    Ok((path, stats))
+}
