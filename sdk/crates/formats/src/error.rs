@@ -120,6 +120,15 @@ pub enum FormatError {
         /// `topic (type)` for every connection in the bag, comma-separated.
         available: String,
     },
+    /// The event source feeding a writer failed.
+    #[error("reading the events to write into {path}: {source}")]
+    Source {
+        /// The file being written.
+        path: PathBuf,
+        /// The source's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// A caller passed an invalid argument (writer misuse, bad option).
     #[error("{path}: {problem}")]
     InvalidArgument {

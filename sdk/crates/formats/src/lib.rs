@@ -47,7 +47,12 @@ pub use prophesee::header::{PropheseeHeader, RawEncoding};
 pub use prophesee::raw::RawReader;
 pub use rosbag::index::{bag_connections, BagConnection};
 pub use rosbag::messages::EventMessageType;
+pub use rosbag::msgdefs;
 pub use rosbag::reader::BagEventReader;
+pub use rosbag::writer::{
+    write_events_bag, BagCompression, BagSummary, BagTopic, BagWriter, BagWriterOptions, EventBagOptions,
+    EventBatching, ImuSample, RosMessageKind,
+};
 
 use eventlab_core::{EventChunk, EventSource, StreamInfo};
 use std::path::Path;

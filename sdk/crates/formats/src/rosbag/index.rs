@@ -42,7 +42,6 @@ pub(crate) struct ChunkEntry {
 pub(crate) struct BagIndex {
     pub connections: BTreeMap<u32, BagConnection>,
     pub chunks: Vec<ChunkEntry>,
-    pub file_len: u64,
 }
 
 /// Reads the record header at the current position of `file`: (fields, data_len, data_pos).
@@ -98,7 +97,7 @@ impl BagIndex {
         file.seek(SeekFrom::Start(index_pos)).map_err(|e| ctx.io(e))?;
         let mut tail = Vec::new();
         file.read_to_end(&mut tail).map_err(|e| ctx.io(e))?;
-        let mut index = BagIndex { connections: BTreeMap::new(), chunks: Vec::new(), file_len };
+        let mut index = BagIndex { connections: BTreeMap::new(), chunks: Vec::new() };
         let mut pos = 0;
         let mut counts: BTreeMap<u32, u64> = BTreeMap::new();
         while pos < tail.len() {
@@ -140,7 +139,7 @@ impl BagIndex {
 
     /// Builds the index of an unindexed bag by reading every record from `start`.
     fn scan(file: &mut File, start: u64, file_len: u64, ctx: &Ctx) -> Result<Self, FormatError> {
-        let mut index = BagIndex { connections: BTreeMap::new(), chunks: Vec::new(), file_len };
+        let mut index = BagIndex { connections: BTreeMap::new(), chunks: Vec::new() };
         let mut pos = start;
         while pos < file_len {
             file.seek(SeekFrom::Start(pos)).map_err(|e| ctx.io(e))?;

@@ -3,5 +3,7 @@
 pub(crate) mod chunk;
 pub(crate) mod index;
 pub(crate) mod messages;
+pub mod msgdefs;
 pub(crate) mod reader;
 pub(crate) mod record;
+pub(crate) mod writer;

@@ -57,14 +57,6 @@ impl Fields {
         let v = self.get(name)?;
         Some(u64::from_le_bytes(v.try_into().ok()?))
     }
-    /// A ROS `time` field (u32 sec, u32 nsec) as nanoseconds.
-    pub fn time_ns(&self, name: &str) -> Option<i64> {
-        let v = self.get(name)?;
-        if v.len() != 8 {
-            return None;
-        }
-        Some(ros_time_ns(&v[..8]))
-    }
     pub fn string(&self, name: &str) -> Option<String> {
         self.get(name).map(|v| String::from_utf8_lossy(v).into_owned())
     }
@@ -146,7 +138,7 @@ mod tests {
         let f = Fields::parse(&h).unwrap();
         assert_eq!(f.op(), Some(7));
         assert_eq!(f.string("topic").as_deref(), Some("/dvs/events"));
-        assert_eq!(f.time_ns("time"), Some(1_500_000_000_123));
+        assert_eq!(f.get("time").map(ros_time_ns), Some(1_500_000_000_123));
         assert!(Fields::parse(&h[..h.len() - 1]).is_err());
         let mut rec = Vec::new();
         push_record(&mut rec, &h, b"data");
