@@ -1,14 +1,19 @@
 //! The one kernel that reads the whole matrix: per query column, everything Recall@K and
-//! the PR curve need, in two passes over a block of columns.
+//! the PR curve need, in two streaming passes.
 //!
 //! Why this shape: the matrix is row-major [n_ref, n_query] and can be 15,000 x 13,000
-//! (780 MB of f32), so reading it is the whole cost. Columns are processed in blocks of
-//! [`BLOCK_COLUMNS`] adjacent columns: for each row the block's scores are one contiguous run,
-//! and the block (scores + truth) stays in the shared cache between the two passes. Pass 1
-//! finds the best positive score and the best match of each column; pass 2 counts the rows
-//! strictly better than, and the non-positive rows tied with, the best positive. Blocks run
-//! in parallel on rayon; every count is an integer per column, so the result does not depend
-//! on the number of threads or on scheduling. Nothing is sorted and nothing is copied.
+//! (780 MB of f32), so reading it is the whole cost. Both passes stream the rows in memory
+//! order (the access pattern prefetchers and SIMD like best) and keep a small per-column state
+//! (20 bytes per column: it stays in cache). Pass 1 finds, per column, the best positive's
+//! score key (and how many positives share it), the best row and the counts of positives and
+//! NaNs; pass 2 counts the rows strictly better than, and the rows tied with, the best
+//! positive; the tied positives known from pass 1 are subtracted, so pass 2 reads only the
+//! scores, not the truth.
+//!
+//! Parallelism: the rows are cut into contiguous bands scanned on rayon; band states are
+//! merged in row order with integer sums, integer maxima and "earliest row wins" for the best
+//! row. These merges are exact, so the result is identical for any number of threads or
+//! bands. Nothing is sorted and the matrix is never copied.
 
 use eventlab_core::{MatrixKind, ScoreMatrix};
 use rayon::prelude::*;
@@ -17,10 +22,8 @@ use crate::error::MetricsError;
 use crate::gt::GtMatrix;
 use crate::score_key::{DistanceKey, KeyFn, SimilarityKey};
 
-/// Columns per block. 64 columns of f32 + bool over 15,000 rows is 4.8 MB, which fits the
-/// shared last-level cache for two concurrent blocks on the benchmark machine; the benchmark
-/// (`examples/bench_metrics.rs`) measures other widths.
-pub const BLOCK_COLUMNS: usize = 64;
+/// Smallest share of the matrix (bytes of scores) worth a band of its own.
+const BAND_MIN_BYTES: usize = 4 << 20;
 
 /// What one query column contributes to every metric.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -115,81 +118,203 @@ fn check_inputs(matrix: &ScoreMatrix, gt: &GtMatrix) -> Result<(), MetricsError>
 }
 
 fn all_columns<K: KeyFn>(matrix: &ScoreMatrix, gt: &GtMatrix) -> Vec<ColumnStats> {
-    let n_query = matrix.n_query;
-    let n_blocks = n_query.div_ceil(BLOCK_COLUMNS);
-    let blocks: Vec<Vec<ColumnStats>> = (0..n_blocks)
-        .into_par_iter()
-        .map(|b| {
-            let c0 = b * BLOCK_COLUMNS;
-            let width = BLOCK_COLUMNS.min(n_query - c0);
-            column_block::<K>(&matrix.data, &gt.data, matrix.n_ref, n_query, c0, width)
-        })
+    let (n_ref, n_query) = (matrix.n_ref, matrix.n_query);
+    if n_query == 0 {
+        return Vec::new();
+    }
+    let bands = row_bands(n_ref, n_query);
+    let scores = &matrix.data;
+    let truth = &gt.data;
+
+    // Pass 1: per band, then merged in band (row) order.
+    let partial: Vec<PassOne> = bands
+        .par_iter()
+        .map(|rows| PassOne::scan::<K>(scores, truth, n_query, rows.clone()))
         .collect();
-    blocks.into_iter().flatten().collect()
-}
+    let mut first = PassOne::new(n_query);
+    for p in &partial {
+        first.merge(p);
+    }
+    drop(partial);
 
-/// Statistics of columns `c0 .. c0 + width` (`width <= BLOCK_COLUMNS`).
-fn column_block<K: KeyFn>(
-    scores: &[f32],
-    truth: &[bool],
-    n_ref: usize,
-    n_query: usize,
-    c0: usize,
-    width: usize,
-) -> Vec<ColumnStats> {
-    let mut n_positive = [0u32; BLOCK_COLUMNS];
-    // Key of the best positive; 0 (the NaN key) is neutral for max, and columns without a
-    // positive are told apart by `n_positive`.
-    let mut best_positive = [0u32; BLOCK_COLUMNS];
-    let mut best_key = [0u32; BLOCK_COLUMNS];
-    let mut best_row = [0u32; BLOCK_COLUMNS];
-    let mut n_nan = [0u32; BLOCK_COLUMNS];
-    for r in 0..n_ref {
-        let start = r * n_query + c0;
-        let row = &scores[start..start + width];
-        let row_truth = &truth[start..start + width];
-        for j in 0..width {
-            let k = K::key(row[j]);
-            let positive = row_truth[j];
-            n_positive[j] += positive as u32;
-            n_nan[j] += (k == 0) as u32;
-            let candidate = if positive { k } else { 0 };
-            best_positive[j] = best_positive[j].max(candidate);
-            // Strictly greater keeps the first best row, like NumPy's argmax.
-            if k > best_key[j] {
-                best_key[j] = k;
-                best_row[j] = r as u32;
-            }
+    // Pass 2, only if some column has a positive.
+    let mut second = PassTwo::new(n_query);
+    if first.n_positive.iter().any(|&n| n > 0) {
+        let partial: Vec<PassTwo> = bands
+            .par_iter()
+            .map(|rows| PassTwo::scan::<K>(scores, n_query, rows.clone(), &first.best_positive))
+            .collect();
+        for p in &partial {
+            second.merge(p);
         }
     }
 
-    let mut n_better = [0u32; BLOCK_COLUMNS];
-    let mut n_tied = [0u32; BLOCK_COLUMNS];
-    // Pass 2 only matters for columns with a positive.
-    let pass_two = n_positive[..width].iter().any(|&n| n > 0);
-    for r in (0..n_ref).filter(|_| pass_two) {
-        let start = r * n_query + c0;
-        let row = &scores[start..start + width];
-        let row_truth = &truth[start..start + width];
-        for j in 0..width {
-            let k = K::key(row[j]);
-            n_better[j] += (k > best_positive[j]) as u32;
-            n_tied[j] += (k == best_positive[j] && !row_truth[j]) as u32;
-        }
-    }
-
-    (0..width)
-        .map(|j| {
-            let has_positive = n_positive[j] > 0;
-            let best_row_is_positive = n_ref > 0 && truth[best_row[j] as usize * n_query + c0 + j];
+    (0..n_query)
+        .map(|q| {
+            let has_positive = first.n_positive[q] > 0;
+            let best_row = first.best_row[q];
             ColumnStats {
-                n_positive: n_positive[j],
-                n_better: if has_positive { n_better[j] } else { 0 },
-                n_tied_nonmatch: if has_positive { n_tied[j] } else { 0 },
-                best_row: best_row[j],
-                best_row_is_positive,
-                n_nan: n_nan[j],
+                n_positive: first.n_positive[q],
+                n_better: if has_positive { second.n_better[q] } else { 0 },
+                n_tied_nonmatch: if has_positive {
+                    second.n_tied[q] - first.n_positive_at_best[q]
+                } else {
+                    0
+                },
+                best_row,
+                best_row_is_positive: n_ref > 0 && truth[best_row as usize * n_query + q],
+                n_nan: first.n_nan[q],
             }
         })
         .collect()
+}
+
+/// Splits the rows into contiguous bands: enough for every worker to have several, few
+/// enough that the per-band column state (20 bytes per column) stays small next to the
+/// band's share of the matrix.
+fn row_bands(n_ref: usize, n_query: usize) -> Vec<std::ops::Range<usize>> {
+    let workers = rayon::current_num_threads().max(1);
+    // At least ~4 MB of scores per band, at most 4 bands per worker.
+    let min_rows = (BAND_MIN_BYTES / (4 * n_query).max(1)).max(1);
+    let n_bands = (4 * workers).min(n_ref.div_ceil(min_rows)).max(1);
+    let per_band = n_ref.div_ceil(n_bands).max(1);
+    (0..n_ref)
+        .step_by(per_band)
+        .map(|r0| r0..(r0 + per_band).min(n_ref))
+        .collect()
+}
+
+/// Pass 1 state over a band of rows.
+struct PassOne {
+    n_positive: Vec<u32>,
+    /// Key of the best positive; 0 (the NaN key) is neutral for max, and columns without a
+    /// positive are told apart by `n_positive`.
+    best_positive: Vec<u32>,
+    /// Positives whose key equals `best_positive` (so pass 2 needs no truth values).
+    n_positive_at_best: Vec<u32>,
+    best_key: Vec<u32>,
+    best_row: Vec<u32>,
+    n_nan: Vec<u32>,
+}
+
+impl PassOne {
+    fn new(n_query: usize) -> Self {
+        Self {
+            n_positive: vec![0; n_query],
+            best_positive: vec![0; n_query],
+            n_positive_at_best: vec![0; n_query],
+            best_key: vec![0; n_query],
+            best_row: vec![0; n_query],
+            n_nan: vec![0; n_query],
+        }
+    }
+
+    fn scan<K: KeyFn>(
+        scores: &[f32],
+        truth: &[bool],
+        n_query: usize,
+        rows: std::ops::Range<usize>,
+    ) -> Self {
+        let mut s = Self::new(n_query);
+        let r0 = rows.start;
+        // Rows before the band start cannot win, so the band's first row seeds the state
+        // (the merge then keeps the earliest best row across bands).
+        s.best_row.iter_mut().for_each(|b| *b = r0 as u32);
+        for r in rows {
+            let row = &scores[r * n_query..(r + 1) * n_query];
+            let n = row.len();
+            let row_truth = &truth[r * n_query..r * n_query + n];
+            let (n_positive, best_positive) = (&mut s.n_positive[..n], &mut s.best_positive[..n]);
+            let at_best = &mut s.n_positive_at_best[..n];
+            let (best_key, best_row, n_nan) = (
+                &mut s.best_key[..n],
+                &mut s.best_row[..n],
+                &mut s.n_nan[..n],
+            );
+            let r = r as u32;
+            for j in 0..n {
+                let k = K::key(row[j]);
+                let positive = row_truth[j];
+                n_positive[j] += positive as u32;
+                n_nan[j] += (k == 0) as u32;
+                // A NaN positive (key 0) ties with the initial 0 and is counted, as it should.
+                let new_best = positive & (k > best_positive[j]);
+                let tie = positive & (k == best_positive[j]);
+                at_best[j] = if new_best { 1 } else { at_best[j] + tie as u32 };
+                best_positive[j] = if new_best { k } else { best_positive[j] };
+                // Strictly greater keeps the first best row, like NumPy's argmax.
+                let better = k > best_key[j];
+                best_key[j] = if better { k } else { best_key[j] };
+                best_row[j] = if better { r } else { best_row[j] };
+            }
+        }
+        s
+    }
+
+    /// Folds in the state of the next band (later rows).
+    fn merge(&mut self, later: &PassOne) {
+        for q in 0..self.n_positive.len() {
+            self.n_positive[q] += later.n_positive[q];
+            self.n_nan[q] += later.n_nan[q];
+            if later.best_positive[q] > self.best_positive[q] {
+                self.best_positive[q] = later.best_positive[q];
+                self.n_positive_at_best[q] = later.n_positive_at_best[q];
+            } else if later.best_positive[q] == self.best_positive[q] {
+                self.n_positive_at_best[q] += later.n_positive_at_best[q];
+            }
+            // The very first band also replaces the all-NaN seed of `new`, whose row 0 is
+            // the right answer only when every score is NaN.
+            if later.best_key[q] > self.best_key[q] {
+                self.best_key[q] = later.best_key[q];
+                self.best_row[q] = later.best_row[q];
+            }
+        }
+    }
+}
+
+/// Pass 2 state over a band of rows.
+struct PassTwo {
+    n_better: Vec<u32>,
+    /// Rows (positive or not) tied with the best positive.
+    n_tied: Vec<u32>,
+}
+
+impl PassTwo {
+    fn new(n_query: usize) -> Self {
+        Self {
+            n_better: vec![0; n_query],
+            n_tied: vec![0; n_query],
+        }
+    }
+
+    fn scan<K: KeyFn>(
+        scores: &[f32],
+        n_query: usize,
+        rows: std::ops::Range<usize>,
+        best_positive: &[u32],
+    ) -> Self {
+        let mut s = Self::new(n_query);
+        for r in rows {
+            let row = &scores[r * n_query..(r + 1) * n_query];
+            let n = row.len();
+            let (best_positive, n_better, n_tied) = (
+                &best_positive[..n],
+                &mut s.n_better[..n],
+                &mut s.n_tied[..n],
+            );
+            for j in 0..n {
+                let k = K::key(row[j]);
+                n_better[j] += (k > best_positive[j]) as u32;
+                n_tied[j] += (k == best_positive[j]) as u32;
+            }
+        }
+        s
+    }
+
+    fn merge(&mut self, later: &PassTwo) {
+        for q in 0..self.n_better.len() {
+            self.n_better[q] += later.n_better[q];
+            self.n_tied[q] += later.n_tied[q];
+        }
+    }
 }
