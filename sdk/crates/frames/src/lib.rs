@@ -13,6 +13,7 @@
 
 #![deny(missing_docs)]
 
+pub mod cache;
 pub mod error;
 pub mod file;
 pub mod generate;
@@ -21,6 +22,7 @@ pub mod params;
 pub mod pipeline;
 pub mod subsample;
 
+pub use cache::{CacheEntry, FrameCache};
 pub use error::FramesError;
 pub use file::{FramesFile, FramesMeta, FramesWriter};
 pub use generate::{

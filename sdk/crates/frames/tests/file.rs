@@ -129,3 +129,27 @@ fn a_recording_shorter_than_one_window_gives_an_empty_file() {
     assert_eq!(f.len(), 0);
     assert!(f.places().is_empty());
 }
+
+#[test]
+fn building_twice_gives_byte_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let ev = random_stream(9, 5000, SENSOR, &[]);
+    let params = FrameParams::time_window(0.3);
+    let mut bytes = Vec::new();
+    for name in ["a.h5", "b.h5"] {
+        let dest = dir.path().join(name);
+        build_frames_file(
+            &mut || Ok(MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR))),
+            &params,
+            "s",
+            "k",
+            &dest,
+        )
+        .unwrap();
+        bytes.push(std::fs::read(&dest).unwrap());
+    }
+    assert!(
+        bytes[0] == bytes[1],
+        "frames files must not depend on when they were written"
+    );
+}
