@@ -80,6 +80,26 @@ fn sensor_of(width: u32, height: u32) -> Option<SensorSize> {
     (w > 0 && h > 0).then_some(SensorSize::new(w, h))
 }
 
+/// Moves an error raised with an offset inside an EVT 3.0 payload to the chunk's file
+/// offset, naming the position inside the message in the text.
+fn relocate(e: FormatError, chunk_offset: u64, payload_at: usize, locate: &dyn Fn(usize) -> String) -> FormatError {
+    match e {
+        FormatError::Corrupt { path, format, offset, problem } => FormatError::Corrupt {
+            path,
+            format,
+            offset: chunk_offset,
+            problem: format!("{}: {problem}", locate(payload_at + offset as usize)),
+        },
+        FormatError::BackwardsTime { path, format, index, previous, t, unit, .. } => {
+            FormatError::BackwardsTime { path, format, offset: chunk_offset, index, previous, t, unit }
+        }
+        FormatError::OutsideSensor { path, format, index, x, y, width, height, .. } => {
+            FormatError::OutsideSensor { path, format, offset: chunk_offset, index, x, y, width, height }
+        }
+        other => other,
+    }
+}
+
 /// Per-topic decoding state (the EVT 3.0 decoder lives across messages).
 #[derive(Debug, Default)]
 pub(crate) struct MessageDecoder {
@@ -153,7 +173,11 @@ impl MessageDecoder {
                         if payload.len() % 2 != 0 {
                             return Err(bad((c.pos, "evt3 payload has an odd number of bytes".into())));
                         }
-                        self.evt3.decode(payload, offset, 1000, big_endian, check, out)?;
+                        // Offsets inside the payload are reported relative to the message.
+                        let payload_at = c.pos - payload.len();
+                        self.evt3
+                            .decode(payload, 0, 1000, big_endian, check, out)
+                            .map_err(|e| relocate(e, offset, payload_at, locate))?;
                     }
                     b"mono" => {
                         if payload.len() % 8 != 0 {
