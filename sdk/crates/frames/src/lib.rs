@@ -15,6 +15,7 @@
 
 pub mod cache;
 pub mod error;
+pub mod export;
 pub mod file;
 pub mod generate;
 pub mod hot_pixels;
