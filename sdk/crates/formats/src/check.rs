@@ -51,7 +51,14 @@ pub(crate) struct EventCheck {
 
 impl EventCheck {
     pub fn new(ctx: Ctx, order: TimeOrder, unit: TimeUnit, sensor: Option<SensorSize>) -> Self {
-        Self { ctx, order, unit, sensor, last_t: None, stats: DecodeStats::default() }
+        Self {
+            ctx,
+            order,
+            unit,
+            sensor,
+            last_t: None,
+            stats: DecodeStats::default(),
+        }
     }
 
     /// Sets the sensor once a reader learns it (bags: from the first message).
@@ -111,7 +118,12 @@ impl EventCheck {
             TimeOrder::Count => {
                 self.stats.backwards += 1;
                 if self.stats.first_backwards.is_none() {
-                    self.stats.first_backwards = Some(BackwardsStep { index, offset, previous, t });
+                    self.stats.first_backwards = Some(BackwardsStep {
+                        index,
+                        offset,
+                        previous,
+                        t,
+                    });
                 }
                 Ok(())
             }

@@ -94,7 +94,10 @@ mod tests {
     fn exact_for_nine_decimals() {
         assert_eq!(seconds_to_ns(b"0.003811000"), Some(3_811_000));
         assert_eq!(seconds_to_ns(b"0.003820001"), Some(3_820_001));
-        assert_eq!(seconds_to_ns(b"1403636579.763555527"), Some(1_403_636_579_763_555_527));
+        assert_eq!(
+            seconds_to_ns(b"1403636579.763555527"),
+            Some(1_403_636_579_763_555_527)
+        );
         assert_eq!(seconds_to_ns(b"12"), Some(12_000_000_000));
         assert_eq!(seconds_to_ns(b"12."), Some(12_000_000_000));
         assert_eq!(seconds_to_ns(b".5"), Some(500_000_000));
@@ -106,7 +109,10 @@ mod tests {
         // An absolute ROS time: the float has ~0.2 µs resolution there.
         let naive = ("1403636579.763555527".parse::<f64>().unwrap() * 1e9) as i64;
         assert_ne!(naive, 1_403_636_579_763_555_527);
-        assert_eq!(seconds_to_ns(b"1403636579.763555527"), Some(1_403_636_579_763_555_527));
+        assert_eq!(
+            seconds_to_ns(b"1403636579.763555527"),
+            Some(1_403_636_579_763_555_527)
+        );
     }
 
     #[test]
@@ -120,8 +126,24 @@ mod tests {
 
     #[test]
     fn rejects_garbage_and_overflow() {
-        for bad in [&b""[..], b"-", b".", b"1.2.3", b"abc", b"1e", b"1e+", b"0x10", b"1 ", b"nan"] {
-            assert_eq!(seconds_to_ns(bad), None, "{:?}", String::from_utf8_lossy(bad));
+        for bad in [
+            &b""[..],
+            b"-",
+            b".",
+            b"1.2.3",
+            b"abc",
+            b"1e",
+            b"1e+",
+            b"0x10",
+            b"1 ",
+            b"nan",
+        ] {
+            assert_eq!(
+                seconds_to_ns(bad),
+                None,
+                "{:?}",
+                String::from_utf8_lossy(bad)
+            );
         }
         assert_eq!(seconds_to_ns(b"1e30"), None);
         assert_eq!(seconds_to_ns(b"9300000000"), None);

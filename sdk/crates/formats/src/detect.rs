@@ -68,7 +68,10 @@ pub fn detect_format(path: &Path) -> Result<Format, FormatError> {
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    let unknown = |detail: String| FormatError::UnknownFormat { path: path.to_path_buf(), detail };
+    let unknown = |detail: String| FormatError::UnknownFormat {
+        path: path.to_path_buf(),
+        detail,
+    };
     if head.starts_with(b"#ROSBAG V2.0") {
         return Ok(Format::RosBag);
     }
@@ -99,8 +102,9 @@ pub fn detect_format(path: &Path) -> Result<Format, FormatError> {
         return match header.encoding {
             Some(RawEncoding::Evt2) => Ok(Format::Evt2),
             Some(RawEncoding::Evt3) => Ok(Format::Evt3),
-            Some(RawEncoding::Other(name)) => Err(Ctx::new(path, Format::Evt3)
-                .unsupported(format!("Prophesee encoding {name:?} (EVT 2.0 and 3.0 are read)"))),
+            Some(RawEncoding::Other(name)) => Err(Ctx::new(path, Format::Evt3).unsupported(
+                format!("Prophesee encoding {name:?} (EVT 2.0 and 3.0 are read)"),
+            )),
             None => Err(unknown(
                 "a `%` header without `% evt 2.0`/`% evt 3.0`/`% format` line; pass \
                  OpenOptions::format to say which EVT version it is"
@@ -122,8 +126,12 @@ pub fn detect_format(path: &Path) -> Result<Format, FormatError> {
 fn looks_like_event_text(head: &[u8]) -> bool {
     let line_end = head.iter().position(|&c| c == b'\n').unwrap_or(head.len());
     let line = &head[..line_end];
-    let fields: Vec<&[u8]> =
-        line.split(|c| c.is_ascii_whitespace()).filter(|f| !f.is_empty()).collect();
+    let fields: Vec<&[u8]> = line
+        .split(|c| c.is_ascii_whitespace())
+        .filter(|f| !f.is_empty())
+        .collect();
     (fields.len() == 4 || fields.len() == 2)
-        && fields.iter().all(|f| f.iter().all(|c| c.is_ascii_digit() || b".-+eE".contains(c)))
+        && fields
+            .iter()
+            .all(|f| f.iter().all(|c| c.is_ascii_digit() || b".-+eE".contains(c)))
 }

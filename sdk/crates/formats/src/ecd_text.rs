@@ -35,7 +35,12 @@ impl EcdTextReader<BufReader<File>> {
     pub fn open(path: &Path, opts: &OpenOptions) -> Result<Self, FormatError> {
         let ctx = Ctx::new(path, Format::EcdText);
         let file = File::open(path).map_err(|e| ctx.io(e))?;
-        Self::from_reader(BufReader::with_capacity(1 << 16, file), path, Format::EcdText, opts)
+        Self::from_reader(
+            BufReader::with_capacity(1 << 16, file),
+            path,
+            Format::EcdText,
+            opts,
+        )
     }
 }
 
@@ -49,10 +54,21 @@ impl<R: BufRead + Send> EcdTextReader<R> {
     ) -> Result<Self, FormatError> {
         let ctx = Ctx::new(label, format);
         let check = EventCheck::new(ctx, opts.time_order, TimeUnit::Ns, opts.sensor);
-        let info =
-            StreamInfo { time_unit: TimeUnit::Ns, sensor: opts.sensor, n_events: None, t_range: None };
-        let mut reader =
-            Self { input, check, info, line: Vec::new(), offset: 0, held: None, done: false };
+        let info = StreamInfo {
+            time_unit: TimeUnit::Ns,
+            sensor: opts.sensor,
+            n_events: None,
+            t_range: None,
+        };
+        let mut reader = Self {
+            input,
+            check,
+            info,
+            line: Vec::new(),
+            offset: 0,
+            held: None,
+            done: false,
+        };
         reader.read_optional_size_line(opts.sensor)?;
         Ok(reader)
     }
@@ -91,7 +107,10 @@ impl<R: BufRead + Send> EcdTextReader<R> {
     fn next_line(&mut self) -> Result<Option<u64>, FormatError> {
         self.line.clear();
         let start = self.offset;
-        let n = self.input.read_until(b'\n', &mut self.line).map_err(|e| self.map_io(e, start))?;
+        let n = self
+            .input
+            .read_until(b'\n', &mut self.line)
+            .map_err(|e| self.map_io(e, start))?;
         if n == 0 {
             return Ok(None);
         }
@@ -107,14 +126,20 @@ impl<R: BufRead + Send> EcdTextReader<R> {
         }
     }
 
-    fn parse_line(&mut self, line: &[u8], start: u64, out: &mut EventChunk) -> Result<(), FormatError> {
+    fn parse_line(
+        &mut self,
+        line: &[u8],
+        start: u64,
+        out: &mut EventChunk,
+    ) -> Result<(), FormatError> {
         let mut it = fields_of(line);
         let first = match it.next() {
             None => return Ok(()),
             Some(f) if f.starts_with(b"#") => return Ok(()),
             Some(f) => f,
         };
-        let (Some(xf), Some(yf), Some(pf), None) = (it.next(), it.next(), it.next(), it.next()) else {
+        let (Some(xf), Some(yf), Some(pf), None) = (it.next(), it.next(), it.next(), it.next())
+        else {
             return Err(self.bad_line(line, start, "expected 4 fields `t x y p`"));
         };
         let Some(t) = seconds_to_ns(first) else {
@@ -132,10 +157,19 @@ impl<R: BufRead + Send> EcdTextReader<R> {
     }
 
     fn bad_line(&self, line: &[u8], start: u64, why: &str) -> FormatError {
-        let shown: String = String::from_utf8_lossy(trim_eol(line)).chars().take(80).collect();
+        let shown: String = String::from_utf8_lossy(trim_eol(line))
+            .chars()
+            .take(80)
+            .collect();
         let incomplete = !line.ends_with(b"\n");
-        let why = if incomplete { format!("{why} (last line has no newline: truncated?)") } else { why.to_string() };
-        self.check.ctx.corrupt(start, format!("line {shown:?}: {why}"))
+        let why = if incomplete {
+            format!("{why} (last line has no newline: truncated?)")
+        } else {
+            why.to_string()
+        };
+        self.check
+            .ctx
+            .corrupt(start, format!("line {shown:?}: {why}"))
     }
 }
 
@@ -183,7 +217,8 @@ pub(crate) fn member_label(archive: &Path, member: &str) -> PathBuf {
 }
 
 fn fields_of(line: &[u8]) -> impl Iterator<Item = &[u8]> {
-    line.split(|c| c.is_ascii_whitespace()).filter(|f| !f.is_empty())
+    line.split(|c| c.is_ascii_whitespace())
+        .filter(|f| !f.is_empty())
 }
 
 fn trim_eol(line: &[u8]) -> &[u8] {

@@ -36,7 +36,9 @@ pub enum FormatError {
         problem: String,
     },
     /// The file ends in the middle of a record.
-    #[error("{path}: byte offset {offset}: file ends inside {what} ({format}); the file is truncated")]
+    #[error(
+        "{path}: byte offset {offset}: file ends inside {what} ({format}); the file is truncated"
+    )]
     Truncated {
         /// The file.
         path: PathBuf,
@@ -148,10 +150,16 @@ pub(crate) struct Ctx {
 
 impl Ctx {
     pub fn new(path: &Path, format: Format) -> Self {
-        Self { path: path.to_path_buf(), format }
+        Self {
+            path: path.to_path_buf(),
+            format,
+        }
     }
     pub fn io(&self, source: std::io::Error) -> FormatError {
-        FormatError::Io { path: self.path.clone(), source }
+        FormatError::Io {
+            path: self.path.clone(),
+            source,
+        }
     }
     pub fn corrupt(&self, offset: u64, problem: impl Into<String>) -> FormatError {
         FormatError::Corrupt {
@@ -170,7 +178,11 @@ impl Ctx {
         }
     }
     pub fn unsupported(&self, what: impl Into<String>) -> FormatError {
-        FormatError::Unsupported { path: self.path.clone(), format: self.format, what: what.into() }
+        FormatError::Unsupported {
+            path: self.path.clone(),
+            format: self.format,
+            what: what.into(),
+        }
     }
     /// Maps a read error: an early end of file becomes [`FormatError::Truncated`].
     pub fn read_err(&self, e: std::io::Error, offset: u64, what: &str) -> FormatError {

@@ -34,6 +34,7 @@ mod error;
 mod options;
 mod prophesee;
 mod rosbag;
+mod zip;
 
 pub use aedat4::reader::{Aedat4Compression, Aedat4Reader};
 pub use aedat4::xml::StreamDescription;
@@ -48,10 +49,11 @@ pub use prophesee::raw::RawReader;
 pub use rosbag::index::{bag_connections, BagConnection};
 pub use rosbag::messages::EventMessageType;
 pub use rosbag::msgdefs;
+pub use zip::{open_ecd_zip, zip_entries, EcdZipReader, ZipEntry, ZipMember};
 pub use rosbag::reader::BagEventReader;
 pub use rosbag::writer::{
-    write_events_bag, BagCompression, BagSummary, BagTopic, BagWriter, BagWriterOptions, EventBagOptions,
-    EventBatching, ImuSample, RosMessageKind,
+    write_events_bag, BagCompression, BagSummary, BagTopic, BagWriter, BagWriterOptions,
+    EventBagOptions, EventBatching, ImuSample, RosMessageKind,
 };
 
 use eventlab_core::{EventChunk, EventSource, StreamInfo};
@@ -111,12 +113,17 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<AnyReader, FormatError> {
     };
     let inner: Box<dyn FormatReader> = match format {
         Format::EcdText => Box::new(EcdTextReader::open(path, opts)?),
-        Format::Evt2 | Format::Evt3 => {
-            Box::new(RawReader::open(path, &OpenOptions { format: Some(format), ..opts.clone() })?)
-        }
+        Format::Evt2 | Format::Evt3 => Box::new(RawReader::open(
+            path,
+            &OpenOptions {
+                format: Some(format),
+                ..opts.clone()
+            },
+        )?),
         Format::Dat => Box::new(DatReader::open(path, opts)?),
         Format::RosBag => Box::new(BagEventReader::open(path, opts)?),
         Format::Aedat4 => Box::new(Aedat4Reader::open(path, opts)?),
+        Format::EcdZip => Box::new(open_ecd_zip(path, opts)?),
         other => {
             return Err(FormatError::Unsupported {
                 path: path.to_path_buf(),

@@ -5,8 +5,9 @@ mod support;
 
 use eventlab_core::{EventChunk, EventSource, SensorSize, TimeUnit};
 use eventlab_formats::{
-    bag_connections, open, write_events_bag, BagCompression, BagWriter, BagWriterOptions, EventBagOptions,
-    EventBatching, FormatError, FormatReader, ImuSample, OpenOptions, RosMessageKind,
+    bag_connections, open, write_events_bag, BagCompression, BagWriter, BagWriterOptions,
+    EventBagOptions, EventBatching, FormatError, FormatReader, ImuSample, OpenOptions,
+    RosMessageKind,
 };
 use std::path::Path;
 use support::{read_all, samples};
@@ -26,7 +27,10 @@ fn roundtrip(batching: EventBatching, compression: BagCompression, chunk_thresho
     let mut src = open(&txt, &OpenOptions::new().sensor(DAVIS240)).unwrap();
     let opts = EventBagOptions {
         batching,
-        writer: BagWriterOptions { chunk_threshold, compression },
+        writer: BagWriterOptions {
+            chunk_threshold,
+            compression,
+        },
         ..EventBagOptions::default()
     };
     let summary = write_events_bag(&mut src, &bag, &opts).unwrap();
@@ -46,7 +50,11 @@ fn roundtrip(batching: EventBatching, compression: BagCompression, chunk_thresho
 
 #[test]
 fn ecd_events_roundtrip_per_time_slice_uncompressed() {
-    roundtrip(EventBatching::SliceNs(1_000_000), BagCompression::None, 768 * 1024);
+    roundtrip(
+        EventBatching::SliceNs(1_000_000),
+        BagCompression::None,
+        768 * 1024,
+    );
 }
 
 #[test]
@@ -56,7 +64,11 @@ fn ecd_events_roundtrip_per_count_lz4_many_chunks() {
 
 #[test]
 fn ecd_events_roundtrip_bz2() {
-    roundtrip(EventBatching::Count(20_000), BagCompression::Bz2, 256 * 1024);
+    roundtrip(
+        EventBatching::Count(20_000),
+        BagCompression::Bz2,
+        256 * 1024,
+    );
 }
 
 #[test]
@@ -68,7 +80,10 @@ fn time_slices_hold_only_their_events() {
     let dir = tempfile::tempdir().unwrap();
     let bag = dir.path().join("s.bag");
     let mut src = eventlab_core::MemorySource::new(c.clone(), TimeUnit::Us, Some(DAVIS240));
-    let opts = EventBagOptions { batching: EventBatching::SliceNs(1_000_000), ..Default::default() };
+    let opts = EventBagOptions {
+        batching: EventBatching::SliceNs(1_000_000),
+        ..Default::default()
+    };
     let s = write_events_bag(&mut src, &bag, &opts).unwrap();
     // slices [0,1ms) [1,2ms) [5,6ms) [6,7ms): four messages, empty slices skipped.
     assert_eq!(s.messages, 4);
@@ -80,10 +95,21 @@ fn time_slices_hold_only_their_events() {
 /// A bag with events, IMU and images, as the SLAM methods take it.
 fn write_slam_bag(path: &Path, compression: BagCompression) -> (EventChunk, usize, usize) {
     let events = ecd_events();
-    let mut w = BagWriter::create(path, BagWriterOptions { chunk_threshold: 100_000, compression }).unwrap();
+    let mut w = BagWriter::create(
+        path,
+        BagWriterOptions {
+            chunk_threshold: 100_000,
+            compression,
+        },
+    )
+    .unwrap();
     let imu = w.add_topic("/dvs/imu", RosMessageKind::Imu, "imu").unwrap();
-    let ev = w.add_topic("/dvs/events", RosMessageKind::EventArray, "cam").unwrap();
-    let img = w.add_topic("/dvs/image_raw", RosMessageKind::ImageMono8, "cam").unwrap();
+    let ev = w
+        .add_topic("/dvs/events", RosMessageKind::EventArray, "cam")
+        .unwrap();
+    let img = w
+        .add_topic("/dvs/image_raw", RosMessageKind::ImageMono8, "cam")
+        .unwrap();
     let mut n_imu = 0;
     let mut n_img = 0;
     for (k, start) in (0..events.len()).step_by(5000).enumerate() {
@@ -100,7 +126,8 @@ fn write_slam_bag(path: &Path, compression: BagCompression) -> (EventChunk, usiz
         )
         .unwrap();
         n_imu += 1;
-        w.write_event_array(ev, DAVIS240, &batch, TimeUnit::Ns).unwrap();
+        w.write_event_array(ev, DAVIS240, &batch, TimeUnit::Ns)
+            .unwrap();
         if k % 3 == 0 {
             let pixels: Vec<u8> = (0..240 * 180).map(|i| (i % 251) as u8).collect();
             w.write_image_mono8(img, t, 240, 180, &pixels).unwrap();
@@ -122,12 +149,19 @@ fn slam_bag_event_topic_found_among_imu_and_images() {
     let mut by_name = open(&bag, &OpenOptions::new().topic("/dvs/events")).unwrap();
     assert_eq!(read_all(&mut by_name).unwrap().len(), 50_000);
 
-    let err = open(&bag, &OpenOptions::new().topic("/nope")).err().unwrap();
+    let err = open(&bag, &OpenOptions::new().topic("/nope"))
+        .err()
+        .unwrap();
     let msg = err.to_string();
     assert!(matches!(err, FormatError::TopicNotFound { .. }), "{msg}");
-    assert!(msg.contains("slam.bag") && msg.contains("/dvs/imu (sensor_msgs/Imu)"), "{msg}");
+    assert!(
+        msg.contains("slam.bag") && msg.contains("/dvs/imu (sensor_msgs/Imu)"),
+        "{msg}"
+    );
     assert!(msg.contains("/dvs/events (dvs_msgs/EventArray)"), "{msg}");
-    let err = open(&bag, &OpenOptions::new().topic("/dvs/imu")).err().unwrap();
+    let err = open(&bag, &OpenOptions::new().topic("/dvs/imu"))
+        .err()
+        .unwrap();
     assert!(err.to_string().contains("not an event message"), "{err}");
 }
 
@@ -137,10 +171,21 @@ fn bag_without_event_topic_lists_what_it_has() {
     let bag = dir.path().join("imu_only.bag");
     let mut w = BagWriter::create(&bag, BagWriterOptions::default()).unwrap();
     let imu = w.add_topic("/imu", RosMessageKind::Imu, "").unwrap();
-    w.write_imu(imu, &ImuSample { stamp_ns: 5, ..Default::default() }).unwrap();
+    w.write_imu(
+        imu,
+        &ImuSample {
+            stamp_ns: 5,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     w.finish().unwrap();
     let err = open(&bag, &OpenOptions::new()).err().unwrap().to_string();
-    assert!(err.contains("no topic of type dvs_msgs/EventArray") && err.contains("/imu (sensor_msgs/Imu)"), "{err}");
+    assert!(
+        err.contains("no topic of type dvs_msgs/EventArray")
+            && err.contains("/imu (sensor_msgs/Imu)"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -150,16 +195,33 @@ fn writer_misuse_is_an_error_and_nothing_is_published() {
     {
         let mut w = BagWriter::create(&bag, BagWriterOptions::default()).unwrap();
         let imu = w.add_topic("/imu", RosMessageKind::Imu, "").unwrap();
-        assert!(w.add_topic("/imu", RosMessageKind::Imu, "").is_err(), "duplicate topic");
-        let err = w.write_event_array(imu, DAVIS240, &ecd_events(), TimeUnit::Ns).unwrap_err();
+        assert!(
+            w.add_topic("/imu", RosMessageKind::Imu, "").is_err(),
+            "duplicate topic"
+        );
+        let err = w
+            .write_event_array(imu, DAVIS240, &ecd_events(), TimeUnit::Ns)
+            .unwrap_err();
         assert!(err.to_string().contains("topic handle"), "{err}");
         let img = w.add_topic("/img", RosMessageKind::ImageMono8, "").unwrap();
         assert!(w.write_image_mono8(img, 0, 4, 4, &[0; 15]).is_err());
-        assert!(w.write_imu(imu, &ImuSample { stamp_ns: -1, ..Default::default() }).is_err());
+        assert!(w
+            .write_imu(
+                imu,
+                &ImuSample {
+                    stamp_ns: -1,
+                    ..Default::default()
+                }
+            )
+            .is_err());
         // dropped without finish()
     }
     assert!(!bag.exists());
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "temporary file left behind");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "temporary file left behind"
+    );
 }
 
 fn python_with_rosbags() -> Option<String> {
@@ -174,7 +236,10 @@ fn python_with_rosbags() -> Option<String> {
 
 fn json_u64(json: &str, key: &str) -> Option<u64> {
     let at = json.find(&format!("\"{key}\": "))? + key.len() + 4;
-    let digits: String = json[at..].chars().take_while(|c| c.is_ascii_digit()).collect();
+    let digits: String = json[at..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit())
+        .collect();
     digits.parse().ok()
 }
 
@@ -184,30 +249,67 @@ fn rosbags_reads_our_bag() {
         eprintln!("NOTE: skipping the rosbags cross-check: `python3 -c 'import rosbags'` fails (pip install rosbags)");
         return;
     };
-    for compression in [BagCompression::None, BagCompression::Lz4, BagCompression::Bz2] {
+    for compression in [
+        BagCompression::None,
+        BagCompression::Lz4,
+        BagCompression::Bz2,
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let bag = dir.path().join("slam.bag");
         let (events, n_imu, n_img) = write_slam_bag(&bag, compression);
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_bag_with_rosbags.py");
-        let out = std::process::Command::new(&python).arg(&script).arg(&bag).output().unwrap();
+        let script =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_bag_with_rosbags.py");
+        let out = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(&bag)
+            .output()
+            .unwrap();
         let stdout = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success(), "{compression:?}: rosbags failed: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{compression:?}: rosbags failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let sum_x: u64 = events.x.iter().map(|&x| u64::from(x)).sum();
         let sum_y: u64 = events.y.iter().map(|&y| u64::from(y)).sum();
         let on = events.p.iter().filter(|&&p| p == 1).count() as u64;
         assert_eq!(json_u64(&stdout, "events"), Some(50_000), "{stdout}");
         assert_eq!(json_u64(&stdout, "on"), Some(on), "{stdout}");
-        assert_eq!(json_u64(&stdout, "first"), Some(events.t[0] as u64), "{stdout}");
-        assert_eq!(json_u64(&stdout, "last"), Some(*events.t.last().unwrap() as u64), "{stdout}");
+        assert_eq!(
+            json_u64(&stdout, "first"),
+            Some(events.t[0] as u64),
+            "{stdout}"
+        );
+        assert_eq!(
+            json_u64(&stdout, "last"),
+            Some(*events.t.last().unwrap() as u64),
+            "{stdout}"
+        );
         assert_eq!(json_u64(&stdout, "sum_x"), Some(sum_x), "{stdout}");
         assert_eq!(json_u64(&stdout, "sum_y"), Some(sum_y), "{stdout}");
         assert_eq!(json_u64(&stdout, "imu"), Some(n_imu as u64), "{stdout}");
         assert_eq!(json_u64(&stdout, "images"), Some(n_img as u64), "{stdout}");
-        assert_eq!(json_u64(&stdout, "image_bytes"), Some((n_img * 240 * 180) as u64), "{stdout}");
+        assert_eq!(
+            json_u64(&stdout, "image_bytes"),
+            Some((n_img * 240 * 180) as u64),
+            "{stdout}"
+        );
         // The md5 sums we store equal the ones rosbags computes from our definitions.
         for part in stdout.split("\"topic\"").skip(1) {
-            let md5 = part.split("\"md5\": \"").nth(1).unwrap().split('"').next().unwrap();
-            let computed = part.split("\"md5_computed\": \"").nth(1).unwrap().split('"').next().unwrap();
+            let md5 = part
+                .split("\"md5\": \"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            let computed = part
+                .split("\"md5_computed\": \"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
             assert_eq!(md5, computed, "{part}");
         }
     }

@@ -42,11 +42,18 @@ fn evt2_raw_gen3() {
     let mut r = open(&path, &OpenOptions::new()).unwrap();
     assert_eq!(r.format(), Format::Evt2);
     assert_eq!(r.info().time_unit, TimeUnit::Us);
-    assert_eq!(r.info().sensor, Some(SensorSize::new(640, 480)), "gen3 plugin ⇒ 640x480");
+    assert_eq!(
+        r.info().sensor,
+        Some(SensorSize::new(640, 480)),
+        "gen3 plugin ⇒ 640x480"
+    );
     let s = summarize(&mut r, 100_000).unwrap();
     assert_eq!(s.n, 521_252);
     let span = s.last.unwrap() - s.first.unwrap();
-    assert!((95_000..97_000).contains(&span), "span {span} µs, SOURCES.md says 0.096 s");
+    assert!(
+        (95_000..97_000).contains(&span),
+        "span {span} µs, SOURCES.md says 0.096 s"
+    );
     assert_eq!(r.stats().backwards, 0);
     assert_eq!(r.stats().events_without_time, 0);
     eprintln!("evt2: {s:?} stats {:?}", r.stats());
@@ -63,7 +70,10 @@ fn event_packet_evt3_bag() {
     eprintln!("bag: {s:?} stats {:?}", r.stats());
     assert_eq!(s.n, 343_474);
     let span = s.last.unwrap() - s.first.unwrap();
-    assert!((2_075_000_000..2_085_000_000).contains(&span), "span {span} ns, SOURCES.md says 2.08 s");
+    assert!(
+        (2_075_000_000..2_085_000_000).contains(&span),
+        "span {span} ns, SOURCES.md says 2.08 s"
+    );
     assert_eq!(r.stats().backwards, 0);
 }
 
@@ -83,10 +93,20 @@ fn check_aedat4(file: &str, sensor: SensorSize, n: u64, span_us: std::ops::Range
 
 #[test]
 fn aedat4_davis346() {
-    check_aedat4("aedat4/davis346.aedat4", SensorSize::new(346, 260), 78_830, 2_355_000..2_365_000);
+    check_aedat4(
+        "aedat4/davis346.aedat4",
+        SensorSize::new(346, 260),
+        78_830,
+        2_355_000..2_365_000,
+    );
 }
 
 #[test]
 fn aedat4_dvxplorer() {
-    check_aedat4("aedat4/dvxplorer_320x240.aedat4", SensorSize::new(320, 240), 111_954, 585_000..595_000);
+    check_aedat4(
+        "aedat4/dvxplorer_320x240.aedat4",
+        SensorSize::new(320, 240),
+        111_954,
+        585_000..595_000,
+    );
 }

@@ -43,13 +43,25 @@ impl<'a> Table<'a> {
 
     fn at(buf: &'a [u8], pos: usize) -> Result<Self, FbError> {
         let back = u32_at(buf, pos)? as i32;
-        let vtable = usize::try_from(pos as i64 - i64::from(back))
-            .map_err(|_| (pos, "table's vtable offset points before the buffer".to_string()))?;
+        let vtable = usize::try_from(pos as i64 - i64::from(back)).map_err(|_| {
+            (
+                pos,
+                "table's vtable offset points before the buffer".to_string(),
+            )
+        })?;
         let vtable_len = usize::from(u16_at(buf, vtable)?);
         if vtable_len < 4 || vtable + vtable_len > buf.len() {
-            return Err((vtable, format!("vtable of {vtable_len} bytes does not fit the buffer")));
+            return Err((
+                vtable,
+                format!("vtable of {vtable_len} bytes does not fit the buffer"),
+            ));
         }
-        Ok(Self { buf, pos, vtable, vtable_len })
+        Ok(Self {
+            buf,
+            pos,
+            vtable,
+            vtable_len,
+        })
     }
 
     /// Absolute position of field `index`, `None` when absent (default value).
@@ -80,21 +92,32 @@ impl<'a> Table<'a> {
 
     /// A vector field: (position of the first element, element count), bounds-checked
     /// against `elem_size`.
-    pub fn vector(&self, index: usize, elem_size: usize) -> Result<Option<(usize, usize)>, FbError> {
-        let Some(at) = self.field(index)? else { return Ok(None) };
+    pub fn vector(
+        &self,
+        index: usize,
+        elem_size: usize,
+    ) -> Result<Option<(usize, usize)>, FbError> {
+        let Some(at) = self.field(index)? else {
+            return Ok(None);
+        };
         let start = at + u32_at(self.buf, at)? as usize;
         let n = u32_at(self.buf, start)? as usize;
         let first = start + 4;
         let end = n.checked_mul(elem_size).and_then(|b| b.checked_add(first));
         match end {
             Some(e) if e <= self.buf.len() => Ok(Some((first, n))),
-            _ => Err((start, format!("vector of {n} x {elem_size} bytes runs past the buffer"))),
+            _ => Err((
+                start,
+                format!("vector of {n} x {elem_size} bytes runs past the buffer"),
+            )),
         }
     }
 
     /// A string field.
     pub fn string(&self, index: usize) -> Result<Option<&'a str>, FbError> {
-        let Some((first, n)) = self.vector(index, 1)? else { return Ok(None) };
+        let Some((first, n)) = self.vector(index, 1)? else {
+            return Ok(None);
+        };
         std::str::from_utf8(&self.buf[first..first + n])
             .map(Some)
             .map_err(|e| (first, format!("string field is not UTF-8: {e}")))

@@ -59,26 +59,41 @@ impl Aedat4Reader {
         let file_len = file.metadata().map_err(|e| ctx.io(e))?.len();
         let mut input = BufReader::with_capacity(1 << 18, file);
         let mut magic = [0u8; 14];
-        input.read_exact(&mut magic).map_err(|e| ctx.read_err(e, 0, "the AEDAT magic"))?;
+        input
+            .read_exact(&mut magic)
+            .map_err(|e| ctx.read_err(e, 0, "the AEDAT magic"))?;
         if magic != MAGIC {
             return Err(ctx.corrupt(
                 0,
-                format!("expected magic `#!AER-DAT4.0\\r\\n`, found {:?}", String::from_utf8_lossy(&magic)),
+                format!(
+                    "expected magic `#!AER-DAT4.0\\r\\n`, found {:?}",
+                    String::from_utf8_lossy(&magic)
+                ),
             ));
         }
         let mut len = [0u8; 4];
-        input.read_exact(&mut len).map_err(|e| ctx.read_err(e, 14, "the IOHeader length"))?;
+        input
+            .read_exact(&mut len)
+            .map_err(|e| ctx.read_err(e, 14, "the IOHeader length"))?;
         let header_len = i32::from_le_bytes(len);
-        if header_len <= 0 || header_len as u64 > file_len.saturating_sub(18) || header_len as usize > MAX_PACKET {
-            return Err(if header_len > 0 && header_len as u64 > file_len.saturating_sub(18) {
-                ctx.truncated(18, format!("the {header_len}-byte IOHeader"))
-            } else {
-                ctx.corrupt(14, format!("IOHeader length {header_len} is not plausible"))
-            });
+        if header_len <= 0
+            || header_len as u64 > file_len.saturating_sub(18)
+            || header_len as usize > MAX_PACKET
+        {
+            return Err(
+                if header_len > 0 && header_len as u64 > file_len.saturating_sub(18) {
+                    ctx.truncated(18, format!("the {header_len}-byte IOHeader"))
+                } else {
+                    ctx.corrupt(14, format!("IOHeader length {header_len} is not plausible"))
+                },
+            );
         }
         let mut header = vec![0u8; header_len as usize];
-        input.read_exact(&mut header).map_err(|e| ctx.read_err(e, 18, "the IOHeader"))?;
-        let fb = |(at, why): (usize, String)| ctx.corrupt(18 + at as u64, format!("IOHeader: {why}"));
+        input
+            .read_exact(&mut header)
+            .map_err(|e| ctx.read_err(e, 18, "the IOHeader"))?;
+        let fb =
+            |(at, why): (usize, String)| ctx.corrupt(18 + at as u64, format!("IOHeader: {why}"));
         let root = Table::root(&header).map_err(fb)?;
         let compression = match root.i32(0, 0).map_err(fb)? {
             0 => Aedat4Compression::None,
@@ -96,19 +111,30 @@ impl Aedat4Reader {
             file_len
         };
         let Some(events) = streams.values().find(|s| s.type_identifier == "EVTS") else {
-            let kinds: Vec<String> = streams.values().map(|s| format!("{}:{}", s.id, s.type_identifier)).collect();
+            let kinds: Vec<String> = streams
+                .values()
+                .map(|s| format!("{}:{}", s.id, s.type_identifier))
+                .collect();
             return Err(ctx.unsupported(format!(
                 "a file without an event (EVTS) stream; its streams are [{}]",
                 kinds.join(", ")
             )));
         };
         let event_stream = events.id;
-        let file_sensor = events.size_x.zip(events.size_y).map(|(w, h)| SensorSize::new(w, h));
+        let file_sensor = events
+            .size_x
+            .zip(events.size_y)
+            .map(|(w, h)| SensorSize::new(w, h));
         let sensor = opts.sensor.or(file_sensor);
         Ok(Self {
             input,
             check: EventCheck::new(ctx, opts.time_order, TimeUnit::Us, sensor),
-            info: StreamInfo { time_unit: TimeUnit::Us, sensor, n_events: None, t_range: None },
+            info: StreamInfo {
+                time_unit: TimeUnit::Us,
+                sensor,
+                n_events: None,
+                t_range: None,
+            },
             compression,
             streams,
             event_stream,
@@ -138,11 +164,16 @@ impl Aedat4Reader {
                 return Err(self.check.ctx.truncated(at, "a packet header"));
             }
             let mut head = [0u8; 8];
-            self.input.read_exact(&mut head).map_err(|e| self.check.ctx.read_err(e, at, "a packet header"))?;
+            self.input
+                .read_exact(&mut head)
+                .map_err(|e| self.check.ctx.read_err(e, at, "a packet header"))?;
             let stream = i32::from_le_bytes([head[0], head[1], head[2], head[3]]);
             let size = i32::from_le_bytes([head[4], head[5], head[6], head[7]]);
             if size < 0 || size as usize > MAX_PACKET {
-                return Err(self.check.ctx.corrupt(at, format!("packet size {size} is not plausible")));
+                return Err(self
+                    .check
+                    .ctx
+                    .corrupt(at, format!("packet size {size} is not plausible")));
             }
             if !self.streams.contains_key(&stream) {
                 return Err(self.check.ctx.corrupt(
@@ -153,12 +184,17 @@ impl Aedat4Reader {
             let body_at = at + 8;
             let next = body_at + size as u64;
             if next > self.end {
-                return Err(self.check.ctx.truncated(at, format!("a {size}-byte packet of stream {stream}")));
+                return Err(self
+                    .check
+                    .ctx
+                    .truncated(at, format!("a {size}-byte packet of stream {stream}")));
             }
             self.offset = next;
             if stream != self.event_stream {
                 self.check.stats.skipped_records += 1;
-                self.input.seek_relative(i64::from(size)).map_err(|e| self.check.ctx.io(e))?;
+                self.input
+                    .seek_relative(i64::from(size))
+                    .map_err(|e| self.check.ctx.io(e))?;
                 continue;
             }
             self.packed.resize(size as usize, 0);
@@ -184,23 +220,39 @@ impl Aedat4Reader {
                 .take(limit)
                 .read_to_end(&mut self.body)
                 .map(|_| ()),
-            Aedat4Compression::Zstd => match ruzstd::decoding::StreamingDecoder::new(&self.packed[..]) {
-                Ok(d) => d.take(limit).read_to_end(&mut self.body).map(|_| ()),
-                Err(e) => Err(std::io::Error::other(e.to_string())),
-            },
+            Aedat4Compression::Zstd => {
+                match ruzstd::decoding::StreamingDecoder::new(&self.packed[..]) {
+                    Ok(d) => d.take(limit).read_to_end(&mut self.body).map(|_| ()),
+                    Err(e) => Err(std::io::Error::other(e.to_string())),
+                }
+            }
         };
-        result.map_err(|e| self.check.ctx.corrupt(at, format!("event packet does not decompress ({:?}): {e}", self.compression)))
+        result.map_err(|e| {
+            self.check.ctx.corrupt(
+                at,
+                format!(
+                    "event packet does not decompress ({:?}): {e}",
+                    self.compression
+                ),
+            )
+        })
     }
 
     fn decode_events(&mut self, at: u64) -> Result<(), FormatError> {
         let ctx = &self.check.ctx;
         let fb = |(p, why): (usize, String)| {
-            ctx.corrupt(at, format!("event packet, byte {p} of its decompressed flatbuffer: {why}"))
+            ctx.corrupt(
+                at,
+                format!("event packet, byte {p} of its decompressed flatbuffer: {why}"),
+            )
         };
         let body = &self.body;
         let size = u32_at(body, 0).map_err(fb)? as usize;
         if size + 4 != body.len() {
-            return Err(fb((0, format!("size prefix {size} but {} bytes follow", body.len() - 4))));
+            return Err(fb((
+                0,
+                format!("size prefix {size} but {} bytes follow", body.len() - 4),
+            )));
         }
         let buf = &body[4..];
         let root = Table::root(buf).map_err(fb)?;
@@ -220,7 +272,8 @@ impl Aedat4Reader {
                     format!("event packet, byte {p} of its decompressed flatbuffer: event ({x}, {y}, on={}) is invalid", e[12]),
                 ));
             }
-            self.check.accept(&mut self.pending.buf, t, x as u16, y as u16, e[12], at)?;
+            self.check
+                .accept(&mut self.pending.buf, t, x as u16, y as u16, e[12], at)?;
         }
         Ok(())
     }

@@ -32,7 +32,11 @@ fn attr_value<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
 }
 
 fn unescape(s: &str) -> String {
-    s.replace("&lt;", "<").replace("&gt;", ">").replace("&quot;", "\"").replace("&apos;", "'").replace("&amp;", "&")
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
 }
 
 /// Parses the streams described in `xml`, by id.
@@ -52,15 +56,26 @@ pub fn parse_streams(xml: &str) -> BTreeMap<i32, StreamDescription> {
                 paths.push(attr_value(tag, "path").unwrap_or("").to_string());
             }
         } else if tag.starts_with("attr") {
-            let Some(end) = rest.find("</attr>") else { break };
+            let Some(end) = rest.find("</attr>") else {
+                break;
+            };
             let value = unescape(rest[..end].trim());
             rest = &rest[end + 7..];
-            let (Some(key), Some(path)) = (attr_value(tag, "key"), paths.last()) else { continue };
-            let Some(after) = path.split("outInfo/").nth(1) else { continue };
+            let (Some(key), Some(path)) = (attr_value(tag, "key"), paths.last()) else {
+                continue;
+            };
+            let Some(after) = path.split("outInfo/").nth(1) else {
+                continue;
+            };
             let mut segs = after.split('/').filter(|s| !s.is_empty());
-            let Some(id) = segs.next().and_then(|s| s.parse::<i32>().ok()) else { continue };
+            let Some(id) = segs.next().and_then(|s| s.parse::<i32>().ok()) else {
+                continue;
+            };
             let sub = segs.next();
-            let s = streams.entry(id).or_insert_with(|| StreamDescription { id, ..Default::default() });
+            let s = streams.entry(id).or_insert_with(|| StreamDescription {
+                id,
+                ..Default::default()
+            });
             match (sub, key) {
                 (None, "typeIdentifier") => s.type_identifier = value,
                 (None, "compression") => s.compression = value,

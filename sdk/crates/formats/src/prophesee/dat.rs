@@ -37,9 +37,15 @@ impl DatReader {
         let ctx = Ctx::new(path, Format::Dat);
         let mut file = File::open(path).map_err(|e| ctx.io(e))?;
         let mut head = Vec::new();
-        (&mut file).take(1 << 16).read_to_end(&mut head).map_err(|e| ctx.io(e))?;
+        (&mut file)
+            .take(1 << 16)
+            .read_to_end(&mut head)
+            .map_err(|e| ctx.io(e))?;
         if !head.starts_with(b"%") {
-            return Err(ctx.corrupt(0, "a DAT file starts with a `%` text header; this one does not"));
+            return Err(ctx.corrupt(
+                0,
+                "a DAT file starts with a `%` text header; this one does not",
+            ));
         }
         let header = PropheseeHeader::parse(&head, &ctx)?;
         let at = header.len as usize;
@@ -52,7 +58,10 @@ impl DatReader {
             )));
         }
         if usize::from(size) != RECORD {
-            return Err(ctx.corrupt(header.len + 1, format!("event size {size}, expected 8 for CD events")));
+            return Err(ctx.corrupt(
+                header.len + 1,
+                format!("event size {size}, expected 8 for CD events"),
+            ));
         }
         let start = header.len + 2;
         file.seek(SeekFrom::Start(start)).map_err(|e| ctx.io(e))?;
@@ -60,7 +69,12 @@ impl DatReader {
         Ok(Self {
             input: BufReader::with_capacity(1 << 18, file),
             check: EventCheck::new(ctx, opts.time_order, TimeUnit::Us, sensor),
-            info: StreamInfo { time_unit: TimeUnit::Us, sensor, n_events: None, t_range: None },
+            info: StreamInfo {
+                time_unit: TimeUnit::Us,
+                sensor,
+                n_events: None,
+                t_range: None,
+            },
             header,
             offset: start,
             epoch: 0,
@@ -116,9 +130,13 @@ impl EventSource for DatReader {
             let y = ((w >> 14) & 0x3FFF) as u16;
             let p = (w >> 28) as u8;
             if p > 1 {
-                return Err(self.check.ctx.corrupt(self.offset, format!("polarity {p}, expected 0 or 1")));
+                return Err(self
+                    .check
+                    .ctx
+                    .corrupt(self.offset, format!("polarity {p}, expected 0 or 1")));
             }
-            self.check.accept(out, self.epoch + raw_t, x, y, p, self.offset)?;
+            self.check
+                .accept(out, self.epoch + raw_t, x, y, p, self.offset)?;
             self.offset += RECORD as u64;
         }
         Ok(!out.is_empty())

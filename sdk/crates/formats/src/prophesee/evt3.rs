@@ -47,7 +47,11 @@ impl Evt3Decoder {
         out: &mut EventChunk,
     ) -> Result<(), FormatError> {
         for (i, w) in bytes.chunks_exact(2).enumerate() {
-            let word = if big_endian { u16::from_be_bytes([w[0], w[1]]) } else { u16::from_le_bytes([w[0], w[1]]) };
+            let word = if big_endian {
+                u16::from_be_bytes([w[0], w[1]])
+            } else {
+                u16::from_le_bytes([w[0], w[1]])
+            };
             let offset = base + 2 * i as u64;
             let payload = word & 0x0FFF;
             match word >> 12 {
@@ -71,17 +75,18 @@ impl Evt3Decoder {
                             self.high_base += WRAP;
                         }
                     }
-                    self.high_base = self.high_base - self.high_base.rem_euclid(WRAP) + (i64::from(high) << 12);
+                    self.high_base =
+                        self.high_base - self.high_base.rem_euclid(WRAP) + (i64::from(high) << 12);
                     self.time_high = Some(high);
                     self.time_low = 0;
                 }
                 0x7 | 0xA | 0xE | 0xF => check.stats.skipped_records += 1,
-                kind => {
-                    return Err(check.ctx.corrupt(
-                        offset,
-                        format!("word {word:#06x} has event type {kind:#x}, which EVT 3.0 does not define"),
-                    ))
-                }
+                kind => return Err(check.ctx.corrupt(
+                    offset,
+                    format!(
+                        "word {word:#06x} has event type {kind:#x}, which EVT 3.0 does not define"
+                    ),
+                )),
             }
         }
         Ok(())
@@ -117,7 +122,14 @@ impl Evt3Decoder {
         let mut bits = mask;
         while bits != 0 {
             let i = bits.trailing_zeros() as u16;
-            self.emit(self.base_x.wrapping_add(i), self.polarity, offset, scale, check, out)?;
+            self.emit(
+                self.base_x.wrapping_add(i),
+                self.polarity,
+                offset,
+                scale,
+                check,
+                out,
+            )?;
             bits &= bits - 1;
         }
         self.base_x = self.base_x.wrapping_add(width);

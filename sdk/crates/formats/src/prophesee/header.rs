@@ -85,7 +85,10 @@ impl PropheseeHeader {
                 }
                 "geometry" => {
                     geometry = value.split_once('x').and_then(|(w, hh)| {
-                        Some(SensorSize::new(w.trim().parse().ok()?, hh.trim().parse().ok()?))
+                        Some(SensorSize::new(
+                            w.trim().parse().ok()?,
+                            hh.trim().parse().ok()?,
+                        ))
                     });
                     if geometry.is_none() {
                         return Err(ctx.corrupt(
@@ -140,15 +143,22 @@ mod tests {
 
     #[test]
     fn geometry_sources_in_priority_order() {
-        let h = parse(b"% evt 3.0\n% geometry 1280x720\n% plugin_name hal_plugin_gen3_fx3\n\x00\x01");
+        let h =
+            parse(b"% evt 3.0\n% geometry 1280x720\n% plugin_name hal_plugin_gen3_fx3\n\x00\x01");
         assert_eq!(h.encoding, Some(RawEncoding::Evt3));
         assert_eq!(h.sensor, Some(SensorSize::new(1280, 720)));
         assert_eq!(h.len, 64);
         let h = parse(b"% format EVT3;height=720;width=1280\n% end\n%\x00");
         assert_eq!(h.sensor, Some(SensorSize::new(1280, 720)));
-        assert_eq!(h.len, 42, "`% end` stops the header even if data starts with '%'");
+        assert_eq!(
+            h.len, 42,
+            "`% end` stops the header even if data starts with '%'"
+        );
         let h = parse(b"% evt 2.0\n% plugin_name hal_plugin_gen3_fx3\n\x01");
-        assert_eq!((h.encoding, h.sensor), (Some(RawEncoding::Evt2), Some(SensorSize::new(640, 480))));
+        assert_eq!(
+            (h.encoding, h.sensor),
+            (Some(RawEncoding::Evt2), Some(SensorSize::new(640, 480)))
+        );
         let h = parse(b"% Data file containing N9Chronocam7Event2dE events.\n% Version 2\n% Height 720\n% Width 1280\n\x00\x08");
         assert!(h.is_dat());
         assert_eq!(h.sensor, Some(SensorSize::new(1280, 720)));
@@ -156,7 +166,10 @@ mod tests {
 
     #[test]
     fn bad_geometry_is_an_error() {
-        let e = PropheseeHeader::parse(b"% geometry big\n", &Ctx::new(Path::new("x.raw"), Format::Evt3));
+        let e = PropheseeHeader::parse(
+            b"% geometry big\n",
+            &Ctx::new(Path::new("x.raw"), Format::Evt3),
+        );
         assert!(e.unwrap_err().to_string().contains("geometry"));
     }
 }

@@ -41,25 +41,30 @@ impl RawReader {
         let probe = Ctx::new(path, opts.format.unwrap_or(Format::Evt3));
         let mut file = File::open(path).map_err(|e| probe.io(e))?;
         let mut head = Vec::new();
-        (&mut file).take(1 << 16).read_to_end(&mut head).map_err(|e| probe.io(e))?;
+        (&mut file)
+            .take(1 << 16)
+            .read_to_end(&mut head)
+            .map_err(|e| probe.io(e))?;
         let header = PropheseeHeader::parse(&head, &probe)?;
-        let format = match (opts.format, &header.encoding) {
-            (Some(f @ (Format::Evt2 | Format::Evt3)), _) => f,
-            (_, Some(RawEncoding::Evt2)) => Format::Evt2,
-            (_, Some(RawEncoding::Evt3)) => Format::Evt3,
-            (_, Some(RawEncoding::Other(name))) => {
-                return Err(probe.unsupported(format!("encoding {name:?} (EVT 2.0 and 3.0 are read)")))
-            }
-            (_, None) => {
-                return Err(probe.corrupt(
+        let format =
+            match (opts.format, &header.encoding) {
+                (Some(f @ (Format::Evt2 | Format::Evt3)), _) => f,
+                (_, Some(RawEncoding::Evt2)) => Format::Evt2,
+                (_, Some(RawEncoding::Evt3)) => Format::Evt3,
+                (_, Some(RawEncoding::Other(name))) => {
+                    return Err(
+                        probe.unsupported(format!("encoding {name:?} (EVT 2.0 and 3.0 are read)"))
+                    )
+                }
+                (_, None) => return Err(probe.corrupt(
                     0,
                     "the header names no encoding (`% evt 2.0`, `% evt 3.0` or `% format EVT3`); \
                      pass OpenOptions::format to say which",
-                ))
-            }
-        };
+                )),
+            };
         let ctx = Ctx::new(path, format);
-        file.seek(SeekFrom::Start(header.len)).map_err(|e| ctx.io(e))?;
+        file.seek(SeekFrom::Start(header.len))
+            .map_err(|e| ctx.io(e))?;
         let sensor = opts.sensor.or(header.sensor);
         let decoder = match format {
             Format::Evt2 => Decoder::Evt2(Evt2Decoder::default()),
@@ -69,7 +74,12 @@ impl RawReader {
             file,
             decoder,
             check: EventCheck::new(ctx, opts.time_order, TimeUnit::Us, sensor),
-            info: StreamInfo { time_unit: TimeUnit::Us, sensor, n_events: None, t_range: None },
+            info: StreamInfo {
+                time_unit: TimeUnit::Us,
+                sensor,
+                n_events: None,
+                t_range: None,
+            },
             offset: header.len,
             header,
             block: vec![0; BLOCK],
@@ -97,19 +107,36 @@ impl RawReader {
         if n < BLOCK {
             self.eof = true;
         }
-        let word = if matches!(self.decoder, Decoder::Evt2(_)) { 4 } else { 2 };
+        let word = if matches!(self.decoder, Decoder::Evt2(_)) {
+            4
+        } else {
+            2
+        };
         let whole = n - n % word;
         if whole < n {
             return Err(self.check.ctx.truncated(
                 self.offset + whole as u64,
-                format!("a {}-byte event word ({} of {word} bytes present)", word, n - whole),
+                format!(
+                    "a {}-byte event word ({} of {word} bytes present)",
+                    word,
+                    n - whole
+                ),
             ));
         }
         self.pending.reset();
         let bytes = &self.block[..n];
         match &mut self.decoder {
-            Decoder::Evt2(d) => d.decode(bytes, self.offset, &mut self.check, &mut self.pending.buf)?,
-            Decoder::Evt3(d) => d.decode(bytes, self.offset, 1, false, &mut self.check, &mut self.pending.buf)?,
+            Decoder::Evt2(d) => {
+                d.decode(bytes, self.offset, &mut self.check, &mut self.pending.buf)?
+            }
+            Decoder::Evt3(d) => d.decode(
+                bytes,
+                self.offset,
+                1,
+                false,
+                &mut self.check,
+                &mut self.pending.buf,
+            )?,
         }
         self.offset += n as u64;
         Ok(())

@@ -19,15 +19,24 @@ pub(crate) fn read_chunk(file: &mut File, pos: u64, ctx: &Ctx) -> Result<Vec<u8>
     file.seek(SeekFrom::Start(pos)).map_err(|e| ctx.io(e))?;
     let (fields, data_len, _) = read_record_header(file, pos, ctx)?;
     if fields.op() != Some(op::CHUNK) {
-        return Err(ctx.corrupt(pos, "expected a chunk record (op 0x05) here, as the index says"));
+        return Err(ctx.corrupt(
+            pos,
+            "expected a chunk record (op 0x05) here, as the index says",
+        ));
     }
     let compression = fields.string("compression").unwrap_or_default();
-    let size = fields.u32("size").ok_or_else(|| ctx.corrupt(pos, "chunk record without size"))?;
+    let size = fields
+        .u32("size")
+        .ok_or_else(|| ctx.corrupt(pos, "chunk record without size"))?;
     if size > MAX_CHUNK {
-        return Err(ctx.corrupt(pos, format!("chunk claims {size} uncompressed bytes (> 1 GiB)")));
+        return Err(ctx.corrupt(
+            pos,
+            format!("chunk claims {size} uncompressed bytes (> 1 GiB)"),
+        ));
     }
     let mut packed = vec![0u8; data_len as usize];
-    file.read_exact(&mut packed).map_err(|e| ctx.read_err(e, pos, "a chunk"))?;
+    file.read_exact(&mut packed)
+        .map_err(|e| ctx.read_err(e, pos, "a chunk"))?;
     let mut out = Vec::with_capacity(size as usize);
     let limit = u64::from(size) + 1;
     let result = match compression.as_str() {
@@ -35,15 +44,27 @@ pub(crate) fn read_chunk(file: &mut File, pos: u64, ctx: &Ctx) -> Result<Vec<u8>
             out = packed;
             Ok(())
         }
-        "bz2" => bzip2::read::BzDecoder::new(&packed[..]).take(limit).read_to_end(&mut out).map(|_| ()),
-        "lz4" => lz4_flex::frame::FrameDecoder::new(&packed[..]).take(limit).read_to_end(&mut out).map(|_| ()),
-        other => return Err(ctx.unsupported(format!("chunk compression {other:?} at byte offset {pos}"))),
+        "bz2" => bzip2::read::BzDecoder::new(&packed[..])
+            .take(limit)
+            .read_to_end(&mut out)
+            .map(|_| ()),
+        "lz4" => lz4_flex::frame::FrameDecoder::new(&packed[..])
+            .take(limit)
+            .read_to_end(&mut out)
+            .map(|_| ()),
+        other => {
+            return Err(ctx.unsupported(format!("chunk compression {other:?} at byte offset {pos}")))
+        }
     };
-    result.map_err(|e| ctx.corrupt(pos, format!("{compression} chunk does not decompress: {e}")))?;
+    result
+        .map_err(|e| ctx.corrupt(pos, format!("{compression} chunk does not decompress: {e}")))?;
     if out.len() != size as usize {
         return Err(ctx.corrupt(
             pos,
-            format!("{compression} chunk decompresses to {} bytes, its header says {size}", out.len()),
+            format!(
+                "{compression} chunk decompresses to {} bytes, its header says {size}",
+                out.len()
+            ),
         ));
     }
     Ok(out)

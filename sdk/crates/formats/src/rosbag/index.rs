@@ -51,16 +51,22 @@ pub(crate) fn read_record_header(
     ctx: &Ctx,
 ) -> Result<(Fields, u32, u64), FormatError> {
     let mut len = [0u8; 4];
-    file.read_exact(&mut len).map_err(|e| ctx.read_err(e, pos, "a record header length"))?;
+    file.read_exact(&mut len)
+        .map_err(|e| ctx.read_err(e, pos, "a record header length"))?;
     let header_len = u32::from_le_bytes(len);
     if header_len > 1 << 20 {
-        return Err(ctx.corrupt(pos, format!("record header length {header_len} is implausible (> 1 MiB)")));
+        return Err(ctx.corrupt(
+            pos,
+            format!("record header length {header_len} is implausible (> 1 MiB)"),
+        ));
     }
     let mut header = vec![0u8; header_len as usize];
-    file.read_exact(&mut header).map_err(|e| ctx.read_err(e, pos, "a record header"))?;
+    file.read_exact(&mut header)
+        .map_err(|e| ctx.read_err(e, pos, "a record header"))?;
     let fields = Fields::parse(&header)
         .map_err(|(at, why)| ctx.corrupt(pos + 4 + at as u64, format!("record header: {why}")))?;
-    file.read_exact(&mut len).map_err(|e| ctx.read_err(e, pos, "a record data length"))?;
+    file.read_exact(&mut len)
+        .map_err(|e| ctx.read_err(e, pos, "a record data length"))?;
     let data_len = u32::from_le_bytes(len);
     Ok((fields, data_len, pos + 8 + u64::from(header_len)))
 }
@@ -70,11 +76,15 @@ impl BagIndex {
     pub fn read(file: &mut File, ctx: &Ctx) -> Result<Self, FormatError> {
         let file_len = file.metadata().map_err(|e| ctx.io(e))?.len();
         let mut magic = [0u8; 13];
-        file.read_exact(&mut magic).map_err(|e| ctx.read_err(e, 0, "the bag magic"))?;
+        file.read_exact(&mut magic)
+            .map_err(|e| ctx.read_err(e, 0, "the bag magic"))?;
         if magic != MAGIC {
             return Err(ctx.corrupt(
                 0,
-                format!("expected magic `#ROSBAG V2.0`, found {:?}", String::from_utf8_lossy(&magic)),
+                format!(
+                    "expected magic `#ROSBAG V2.0`, found {:?}",
+                    String::from_utf8_lossy(&magic)
+                ),
             ));
         }
         let (fields, data_len, data_pos) = read_record_header(file, 13, ctx)?;
@@ -94,10 +104,14 @@ impl BagIndex {
                 format!("index_pos {index_pos} lies outside the file ({file_len} bytes): truncated bag?"),
             ));
         }
-        file.seek(SeekFrom::Start(index_pos)).map_err(|e| ctx.io(e))?;
+        file.seek(SeekFrom::Start(index_pos))
+            .map_err(|e| ctx.io(e))?;
         let mut tail = Vec::new();
         file.read_to_end(&mut tail).map_err(|e| ctx.io(e))?;
-        let mut index = BagIndex { connections: BTreeMap::new(), chunks: Vec::new() };
+        let mut index = BagIndex {
+            connections: BTreeMap::new(),
+            chunks: Vec::new(),
+        };
         let mut pos = 0;
         let mut counts: BTreeMap<u32, u64> = BTreeMap::new();
         while pos < tail.len() {
@@ -122,7 +136,10 @@ impl BagIndex {
                         conns.push(id);
                         *counts.entry(id).or_default() += u64::from(n);
                     }
-                    index.chunks.push(ChunkEntry { pos: chunk_pos, connections: Some(conns) });
+                    index.chunks.push(ChunkEntry {
+                        pos: chunk_pos,
+                        connections: Some(conns),
+                    });
                 }
                 _ => {}
             }
@@ -139,7 +156,10 @@ impl BagIndex {
 
     /// Builds the index of an unindexed bag by reading every record from `start`.
     fn scan(file: &mut File, start: u64, file_len: u64, ctx: &Ctx) -> Result<Self, FormatError> {
-        let mut index = BagIndex { connections: BTreeMap::new(), chunks: Vec::new() };
+        let mut index = BagIndex {
+            connections: BTreeMap::new(),
+            chunks: Vec::new(),
+        };
         let mut pos = start;
         while pos < file_len {
             file.seek(SeekFrom::Start(pos)).map_err(|e| ctx.io(e))?;
@@ -153,20 +173,26 @@ impl BagIndex {
                     let chunk = read_chunk(file, pos, ctx)?;
                     let mut p = 0;
                     while p < chunk.len() {
-                        let (rec, after) = slice_record(&chunk, p)
-                            .map_err(|(at, why)| ctx.corrupt(pos, format!("decompressed chunk byte {at}: {why}")))?;
+                        let (rec, after) = slice_record(&chunk, p).map_err(|(at, why)| {
+                            ctx.corrupt(pos, format!("decompressed chunk byte {at}: {why}"))
+                        })?;
                         if rec.fields.op() == Some(op::CONNECTION) {
                             let c = parse_connection(&rec.fields, rec.data, pos, ctx)?;
                             index.connections.entry(c.id).or_insert(c);
                         }
                         p = after;
                     }
-                    index.chunks.push(ChunkEntry { pos, connections: None });
+                    index.chunks.push(ChunkEntry {
+                        pos,
+                        connections: None,
+                    });
                 }
                 Some(op::CONNECTION) => {
-                    file.seek(SeekFrom::Start(data_pos)).map_err(|e| ctx.io(e))?;
+                    file.seek(SeekFrom::Start(data_pos))
+                        .map_err(|e| ctx.io(e))?;
                     let mut data = vec![0u8; data_len as usize];
-                    file.read_exact(&mut data).map_err(|e| ctx.read_err(e, pos, "a connection record"))?;
+                    file.read_exact(&mut data)
+                        .map_err(|e| ctx.read_err(e, pos, "a connection record"))?;
                     let c = parse_connection(&fields, &data, pos, ctx)?;
                     index.connections.entry(c.id).or_insert(c);
                 }
@@ -178,9 +204,18 @@ impl BagIndex {
     }
 }
 
-fn parse_connection(fields: &Fields, data: &[u8], at: u64, ctx: &Ctx) -> Result<BagConnection, FormatError> {
-    let id = fields.u32("conn").ok_or_else(|| ctx.corrupt(at, "connection record without conn id"))?;
-    let topic = fields.string("topic").ok_or_else(|| ctx.corrupt(at, "connection record without topic"))?;
+fn parse_connection(
+    fields: &Fields,
+    data: &[u8],
+    at: u64,
+    ctx: &Ctx,
+) -> Result<BagConnection, FormatError> {
+    let id = fields
+        .u32("conn")
+        .ok_or_else(|| ctx.corrupt(at, "connection record without conn id"))?;
+    let topic = fields
+        .string("topic")
+        .ok_or_else(|| ctx.corrupt(at, "connection record without topic"))?;
     let inner = Fields::parse(data)
         .map_err(|(p, why)| ctx.corrupt(at, format!("connection header byte {p}: {why}")))?;
     Ok(BagConnection {
@@ -196,5 +231,8 @@ fn parse_connection(fields: &Fields, data: &[u8], at: u64, ctx: &Ctx) -> Result<
 pub fn bag_connections(path: &Path) -> Result<Vec<BagConnection>, FormatError> {
     let ctx = Ctx::new(path, Format::RosBag);
     let mut file = File::open(path).map_err(|e| ctx.io(e))?;
-    Ok(BagIndex::read(&mut file, &ctx)?.connections.into_values().collect())
+    Ok(BagIndex::read(&mut file, &ctx)?
+        .connections
+        .into_values()
+        .collect())
 }

@@ -27,7 +27,9 @@ impl EventMessageType {
     pub fn from_type_name(name: &str) -> Option<Self> {
         match name {
             "dvs_msgs/EventArray" | "dvs_msgs/msg/EventArray" => Some(Self::DvsEventArray),
-            "event_camera_msgs/EventPacket" | "event_camera_msgs/msg/EventPacket" => Some(Self::EventPacket),
+            "event_camera_msgs/EventPacket" | "event_camera_msgs/msg/EventPacket" => {
+                Some(Self::EventPacket)
+            }
             _ => None,
         }
     }
@@ -44,9 +46,19 @@ impl<'a> Cursor<'a> {
         Self { buf, pos: 0 }
     }
     pub fn bytes(&mut self, n: usize, what: &str) -> Result<&'a [u8], (usize, String)> {
-        let end = self.pos.checked_add(n).filter(|&e| e <= self.buf.len()).ok_or_else(|| {
-            (self.pos, format!("{what} needs {n} bytes, the message has {} left", self.buf.len() - self.pos))
-        })?;
+        let end = self
+            .pos
+            .checked_add(n)
+            .filter(|&e| e <= self.buf.len())
+            .ok_or_else(|| {
+                (
+                    self.pos,
+                    format!(
+                        "{what} needs {n} bytes, the message has {} left",
+                        self.buf.len() - self.pos
+                    ),
+                )
+            })?;
         let s = &self.buf[self.pos..end];
         self.pos = end;
         Ok(s)
@@ -82,20 +94,60 @@ fn sensor_of(width: u32, height: u32) -> Option<SensorSize> {
 
 /// Moves an error raised with an offset inside an EVT 3.0 payload to the chunk's file
 /// offset, naming the position inside the message in the text.
-fn relocate(e: FormatError, chunk_offset: u64, payload_at: usize, locate: &dyn Fn(usize) -> String) -> FormatError {
+fn relocate(
+    e: FormatError,
+    chunk_offset: u64,
+    payload_at: usize,
+    locate: &dyn Fn(usize) -> String,
+) -> FormatError {
     match e {
-        FormatError::Corrupt { path, format, offset, problem } => FormatError::Corrupt {
+        FormatError::Corrupt {
+            path,
+            format,
+            offset,
+            problem,
+        } => FormatError::Corrupt {
             path,
             format,
             offset: chunk_offset,
             problem: format!("{}: {problem}", locate(payload_at + offset as usize)),
         },
-        FormatError::BackwardsTime { path, format, index, previous, t, unit, .. } => {
-            FormatError::BackwardsTime { path, format, offset: chunk_offset, index, previous, t, unit }
-        }
-        FormatError::OutsideSensor { path, format, index, x, y, width, height, .. } => {
-            FormatError::OutsideSensor { path, format, offset: chunk_offset, index, x, y, width, height }
-        }
+        FormatError::BackwardsTime {
+            path,
+            format,
+            index,
+            previous,
+            t,
+            unit,
+            ..
+        } => FormatError::BackwardsTime {
+            path,
+            format,
+            offset: chunk_offset,
+            index,
+            previous,
+            t,
+            unit,
+        },
+        FormatError::OutsideSensor {
+            path,
+            format,
+            index,
+            x,
+            y,
+            width,
+            height,
+            ..
+        } => FormatError::OutsideSensor {
+            path,
+            format,
+            offset: chunk_offset,
+            index,
+            x,
+            y,
+            width,
+            height,
+        },
         other => other,
     }
 }
@@ -124,7 +176,8 @@ impl MessageDecoder {
         out: &mut EventChunk,
     ) -> Result<MessageMeta, FormatError> {
         let ctx = check.ctx.clone();
-        let bad = |(at, why): (usize, String)| ctx.corrupt(offset, format!("{}: {why}", locate(at)));
+        let bad =
+            |(at, why): (usize, String)| ctx.corrupt(offset, format!("{}: {why}", locate(at)));
         let mut c = Cursor::new(msg);
         match kind {
             EventMessageType::DvsEventArray => {
@@ -139,7 +192,10 @@ impl MessageDecoder {
                 })();
                 let (width, height, at, body) = parsed.map_err(bad)?;
                 if c.pos != msg.len() {
-                    return Err(bad((c.pos, format!("{} bytes after the events array", msg.len() - c.pos))));
+                    return Err(bad((
+                        c.pos,
+                        format!("{} bytes after the events array", msg.len() - c.pos),
+                    )));
                 }
                 let sensor = sensor_of(width, height);
                 for e in body.chunks_exact(13) {
@@ -166,12 +222,16 @@ impl MessageDecoder {
                     let payload = c.string("events")?;
                     Ok((width, height, time_base, encoding, big_endian, payload))
                 })();
-                let (width, height, time_base, encoding, big_endian, payload) = parsed.map_err(bad)?;
+                let (width, height, time_base, encoding, big_endian, payload) =
+                    parsed.map_err(bad)?;
                 let sensor = sensor_of(width, height);
                 match encoding {
                     b"evt3" => {
                         if payload.len() % 2 != 0 {
-                            return Err(bad((c.pos, "evt3 payload has an odd number of bytes".into())));
+                            return Err(bad((
+                                c.pos,
+                                "evt3 payload has an odd number of bytes".into(),
+                            )));
                         }
                         // Offsets inside the payload are reported relative to the message.
                         let payload_at = c.pos - payload.len();
@@ -181,13 +241,21 @@ impl MessageDecoder {
                     }
                     b"mono" => {
                         if payload.len() % 8 != 0 {
-                            return Err(bad((c.pos, "mono payload is not a multiple of 8 bytes".into())));
+                            return Err(bad((
+                                c.pos,
+                                "mono payload is not a multiple of 8 bytes".into(),
+                            )));
                         }
-                        let base = i64::try_from(time_base)
-                            .map_err(|_| bad((c.pos, format!("time_base {time_base} exceeds i64"))))?;
+                        let base = i64::try_from(time_base).map_err(|_| {
+                            bad((c.pos, format!("time_base {time_base} exceeds i64")))
+                        })?;
                         for w in payload.chunks_exact(8) {
                             let a: [u8; 8] = w.try_into().unwrap_or([0; 8]);
-                            let v = if big_endian { u64::from_be_bytes(a) } else { u64::from_le_bytes(a) };
+                            let v = if big_endian {
+                                u64::from_be_bytes(a)
+                            } else {
+                                u64::from_le_bytes(a)
+                            };
                             let p = (v >> 63) as u8;
                             let y = ((v >> 48) & 0x7FFF) as u16;
                             let x = ((v >> 32) & 0xFFFF) as u16;

@@ -47,25 +47,44 @@ impl BagEventReader {
             if index.connections.is_empty() {
                 return "(none)".into();
             }
-            let v: Vec<String> =
-                index.connections.values().map(|c| format!("{} ({})", c.topic, c.msg_type)).collect();
+            let v: Vec<String> = index
+                .connections
+                .values()
+                .map(|c| format!("{} ({})", c.topic, c.msg_type))
+                .collect();
             v.join(", ")
         };
         let chosen: Vec<&BagConnection> = match &opts.topic {
-            Some(t) => index.connections.values().filter(|c| &c.topic == t).collect(),
+            Some(t) => index
+                .connections
+                .values()
+                .filter(|c| &c.topic == t)
+                .collect(),
             None => index
                 .connections
                 .values()
                 .find(|c| EventMessageType::from_type_name(&c.msg_type).is_some())
-                .map(|first| index.connections.values().filter(|c| c.topic == first.topic).collect())
+                .map(|first| {
+                    index
+                        .connections
+                        .values()
+                        .filter(|c| c.topic == first.topic)
+                        .collect()
+                })
                 .unwrap_or_default(),
         };
         let Some(first) = chosen.first() else {
             let wanted = match &opts.topic {
                 Some(t) => format!("no topic named {t:?}"),
-                None => "no topic of type dvs_msgs/EventArray or event_camera_msgs/EventPacket".into(),
+                None => {
+                    "no topic of type dvs_msgs/EventArray or event_camera_msgs/EventPacket".into()
+                }
             };
-            return Err(FormatError::TopicNotFound { path: path.to_path_buf(), wanted, available: listing() });
+            return Err(FormatError::TopicNotFound {
+                path: path.to_path_buf(),
+                wanted,
+                available: listing(),
+            });
         };
         let Some(kind) = EventMessageType::from_type_name(&first.msg_type) else {
             return Err(ctx.unsupported(format!(
@@ -81,13 +100,22 @@ impl BagEventReader {
         let chunks = index
             .chunks
             .iter()
-            .filter(|c| c.connections.as_ref().is_none_or(|ids| ids.iter().any(|i| connection_ids.contains(i))))
+            .filter(|c| {
+                c.connections
+                    .as_ref()
+                    .is_none_or(|ids| ids.iter().any(|i| connection_ids.contains(i)))
+            })
             .map(|c| c.pos)
             .collect();
         let mut reader = Self {
             file,
             check: EventCheck::new(ctx, opts.time_order, TimeUnit::Ns, opts.sensor),
-            info: StreamInfo { time_unit: TimeUnit::Ns, sensor: opts.sensor, n_events: None, t_range: None },
+            info: StreamInfo {
+                time_unit: TimeUnit::Ns,
+                sensor: opts.sensor,
+                n_events: None,
+                t_range: None,
+            },
             connection_ids,
             topic,
             kind,
@@ -124,9 +152,13 @@ impl BagEventReader {
     fn next_message(&mut self) -> Result<bool, FormatError> {
         loop {
             while self.cursor < self.chunk.len() {
-                let (rec, after) = slice_record(&self.chunk, self.cursor).map_err(|(at, why)| {
-                    self.check.ctx.corrupt(self.chunk_pos, format!("byte {at} of the decompressed chunk: {why}"))
-                })?;
+                let (rec, after) =
+                    slice_record(&self.chunk, self.cursor).map_err(|(at, why)| {
+                        self.check.ctx.corrupt(
+                            self.chunk_pos,
+                            format!("byte {at} of the decompressed chunk: {why}"),
+                        )
+                    })?;
                 let start = rec.start;
                 self.cursor = after;
                 if rec.fields.op() != Some(op::MESSAGE_DATA) {

@@ -29,22 +29,32 @@ impl Fields {
             let Some(len_bytes) = bytes.get(pos..pos + 4) else {
                 return Err((pos, "header field length cut short".into()));
             };
-            let len = u32::from_le_bytes([len_bytes[0], len_bytes[1], len_bytes[2], len_bytes[3]]) as usize;
+            let len = u32::from_le_bytes([len_bytes[0], len_bytes[1], len_bytes[2], len_bytes[3]])
+                as usize;
             let start = pos + 4;
             let Some(field) = bytes.get(start..start.saturating_add(len)) else {
-                return Err((pos, format!("header field of {len} bytes runs past the header's end")));
+                return Err((
+                    pos,
+                    format!("header field of {len} bytes runs past the header's end"),
+                ));
             };
             let Some(eq) = field.iter().position(|&c| c == b'=') else {
                 return Err((pos, "header field has no `=`".into()));
             };
-            out.push((String::from_utf8_lossy(&field[..eq]).into_owned(), field[eq + 1..].to_vec()));
+            out.push((
+                String::from_utf8_lossy(&field[..eq]).into_owned(),
+                field[eq + 1..].to_vec(),
+            ));
             pos = start + len;
         }
         Ok(Fields(out))
     }
 
     pub fn get(&self, name: &str) -> Option<&[u8]> {
-        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
+        self.0
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
     }
     pub fn op(&self) -> Option<u8> {
         self.get("op").and_then(|v| (v.len() == 1).then(|| v[0]))
@@ -58,7 +68,8 @@ impl Fields {
         Some(u64::from_le_bytes(v.try_into().ok()?))
     }
     pub fn string(&self, name: &str) -> Option<String> {
-        self.get(name).map(|v| String::from_utf8_lossy(v).into_owned())
+        self.get(name)
+            .map(|v| String::from_utf8_lossy(v).into_owned())
     }
 }
 
@@ -106,7 +117,10 @@ pub(crate) struct SliceRecord<'a> {
 }
 
 /// Reads the record at `pos` of `buf`; returns it and the position after it.
-pub(crate) fn slice_record(buf: &[u8], pos: usize) -> Result<(SliceRecord<'_>, usize), (usize, String)> {
+pub(crate) fn slice_record(
+    buf: &[u8],
+    pos: usize,
+) -> Result<(SliceRecord<'_>, usize), (usize, String)> {
     let u32_at = |at: usize, what: &str| -> Result<usize, (usize, String)> {
         buf.get(at..at + 4)
             .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
@@ -115,14 +129,27 @@ pub(crate) fn slice_record(buf: &[u8], pos: usize) -> Result<(SliceRecord<'_>, u
     let header_len = u32_at(pos, "record header length")?;
     let header = buf
         .get(pos + 4..(pos + 4).saturating_add(header_len))
-        .ok_or((pos, format!("record header of {header_len} bytes runs past the end")))?;
+        .ok_or((
+            pos,
+            format!("record header of {header_len} bytes runs past the end"),
+        ))?;
     let fields = Fields::parse(header).map_err(|(at, why)| (pos + 4 + at, why))?;
     let data_at = pos + 4 + header_len;
     let data_len = u32_at(data_at, "record data length")?;
     let data = buf
         .get(data_at + 4..(data_at + 4).saturating_add(data_len))
-        .ok_or((data_at, format!("record data of {data_len} bytes runs past the end")))?;
-    Ok((SliceRecord { fields, data, start: pos }, data_at + 4 + data_len))
+        .ok_or((
+            data_at,
+            format!("record data of {data_len} bytes runs past the end"),
+        ))?;
+    Ok((
+        SliceRecord {
+            fields,
+            data,
+            start: pos,
+        },
+        data_at + 4 + data_len,
+    ))
 }
 
 #[cfg(test)]

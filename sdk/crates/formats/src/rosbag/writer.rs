@@ -44,7 +44,10 @@ pub struct BagWriterOptions {
 
 impl Default for BagWriterOptions {
     fn default() -> Self {
-        Self { chunk_threshold: 768 * 1024, compression: BagCompression::None }
+        Self {
+            chunk_threshold: 768 * 1024,
+            compression: BagCompression::None,
+        }
     }
 }
 
@@ -142,8 +145,10 @@ impl BagWriter {
     /// Starts a bag that [`BagWriter::finish`] will publish at `path`.
     pub fn create(path: &Path, opts: BagWriterOptions) -> Result<Self, FormatError> {
         let ctx = Ctx::new(path, Format::RosBag);
-        let tmp = TempPath::beside(path)
-            .map_err(|e| FormatError::Io { path: path.to_path_buf(), source: e.source })?;
+        let tmp = TempPath::beside(path).map_err(|e| FormatError::Io {
+            path: path.to_path_buf(),
+            source: e.source,
+        })?;
         let file = File::create(tmp.path()).map_err(|e| ctx.io(e))?;
         let mut w = Self {
             dest: path.to_path_buf(),
@@ -186,7 +191,10 @@ impl BagWriter {
     }
 
     fn invalid(&self, problem: impl Into<String>) -> FormatError {
-        FormatError::InvalidArgument { path: self.dest.clone(), problem: problem.into() }
+        FormatError::InvalidArgument {
+            path: self.dest.clone(),
+            problem: problem.into(),
+        }
     }
 
     /// Adds a topic; `frame_id` goes into every message header.
@@ -228,9 +236,17 @@ impl BagWriter {
     }
 
     /// Starts a message: writes the `std_msgs/Header` into the scratch buffer.
-    fn begin(&mut self, topic: BagTopic, kind: RosMessageKind, stamp_ns: i64) -> Result<(), FormatError> {
+    fn begin(
+        &mut self,
+        topic: BagTopic,
+        kind: RosMessageKind,
+        stamp_ns: i64,
+    ) -> Result<(), FormatError> {
         if topic.kind != kind || topic.id as usize >= self.connections.len() {
-            return Err(self.invalid(format!("topic handle is for {:?}, not {kind:?}", topic.kind)));
+            return Err(self.invalid(format!(
+                "topic handle is for {:?}, not {kind:?}",
+                topic.kind
+            )));
         }
         if stamp_ns < 0 || stamp_ns / 1_000_000_000 > i64::from(u32::MAX) {
             return Err(self.invalid(format!("time stamp {stamp_ns} ns does not fit a ROS time")));
@@ -240,7 +256,8 @@ impl BagWriter {
         self.message.extend_from_slice(&c.seq.to_le_bytes());
         c.seq = c.seq.wrapping_add(1);
         self.message.extend_from_slice(&ros_time_bytes(stamp_ns));
-        self.message.extend_from_slice(&(c.frame_id.len() as u32).to_le_bytes());
+        self.message
+            .extend_from_slice(&(c.frame_id.len() as u32).to_le_bytes());
         self.message.extend_from_slice(c.frame_id.as_bytes());
         Ok(())
     }
@@ -261,7 +278,10 @@ impl BagWriter {
         let msg = std::mem::take(&mut self.message);
         push_record(&mut self.chunk, &h, &msg);
         self.message = msg;
-        self.chunk_index.entry(topic.id).or_default().push((time_ns, offset));
+        self.chunk_index
+            .entry(topic.id)
+            .or_default()
+            .push((time_ns, offset));
         self.chunk_times = Some(match self.chunk_times {
             None => (time_ns, time_ns),
             Some((a, b)) => (a.min(time_ns), b.max(time_ns)),
@@ -283,13 +303,18 @@ impl BagWriter {
         unit: TimeUnit,
     ) -> Result<(), FormatError> {
         if events.is_empty() || !events.is_consistent() {
-            return Err(self.invalid("an EventArray needs at least one event and equal-length columns"));
+            return Err(
+                self.invalid("an EventArray needs at least one event and equal-length columns")
+            );
         }
         let last = unit.convert(events.t[events.len() - 1], TimeUnit::Ns);
         self.begin(topic, RosMessageKind::EventArray, last)?;
-        self.message.extend_from_slice(&u32::from(sensor.height).to_le_bytes());
-        self.message.extend_from_slice(&u32::from(sensor.width).to_le_bytes());
-        self.message.extend_from_slice(&(events.len() as u32).to_le_bytes());
+        self.message
+            .extend_from_slice(&u32::from(sensor.height).to_le_bytes());
+        self.message
+            .extend_from_slice(&u32::from(sensor.width).to_le_bytes());
+        self.message
+            .extend_from_slice(&(events.len() as u32).to_le_bytes());
         self.message.reserve(events.len() * 13);
         for i in 0..events.len() {
             let t = unit.convert(events.t[i], TimeUnit::Ns);
@@ -333,7 +358,10 @@ impl BagWriter {
         pixels: &[u8],
     ) -> Result<(), FormatError> {
         if pixels.len() as u64 != u64::from(width) * u64::from(height) {
-            return Err(self.invalid(format!("{} pixels given for a {width}x{height} image", pixels.len())));
+            return Err(self.invalid(format!(
+                "{} pixels given for a {width}x{height} image",
+                pixels.len()
+            )));
         }
         self.begin(topic, RosMessageKind::ImageMono8, stamp_ns)?;
         let m = &mut self.message;
@@ -349,14 +377,20 @@ impl BagWriter {
     }
 
     fn flush_chunk(&mut self) -> Result<(), FormatError> {
-        let Some((start, end)) = self.chunk_times.take() else { return Ok(()) };
+        let Some((start, end)) = self.chunk_times.take() else {
+            return Ok(());
+        };
         let chunk_pos = self.pos;
         let (name, data): (&str, Vec<u8>) = match self.opts.compression {
             BagCompression::None => ("none", std::mem::take(&mut self.chunk)),
             BagCompression::Lz4 => {
                 let mut enc = lz4_flex::frame::FrameEncoder::new(Vec::new());
                 enc.write_all(&self.chunk).map_err(|e| self.ctx.io(e))?;
-                ("lz4", enc.finish().map_err(|e| self.ctx.io(std::io::Error::other(e)))?)
+                (
+                    "lz4",
+                    enc.finish()
+                        .map_err(|e| self.ctx.io(std::io::Error::other(e)))?,
+                )
             }
             BagCompression::Bz2 => {
                 let mut enc = bzip2::write::BzEncoder::new(Vec::new(), bzip2::Compression::best());
@@ -364,7 +398,11 @@ impl BagWriter {
                 ("bz2", enc.finish().map_err(|e| self.ctx.io(e))?)
             }
         };
-        let size = if self.opts.compression == BagCompression::None { data.len() } else { self.chunk.len() };
+        let size = if self.opts.compression == BagCompression::None {
+            data.len()
+        } else {
+            self.chunk.len()
+        };
         let mut h = Vec::new();
         push_field(&mut h, "op", &[op::CHUNK]);
         push_field(&mut h, "compression", name.as_bytes());
@@ -389,7 +427,12 @@ impl BagWriter {
             self.emit(&rec)?;
             counts.insert(conn, entries.len() as u32);
         }
-        self.chunk_infos.push(ChunkInfo { pos: chunk_pos, start, end, counts });
+        self.chunk_infos.push(ChunkInfo {
+            pos: chunk_pos,
+            start,
+            end,
+            counts,
+        });
         self.chunk.clear();
         Ok(())
     }
@@ -420,10 +463,19 @@ impl BagWriter {
             push_record(&mut rec, &h, &d);
             self.emit(&rec)?;
         }
-        let header = self.bag_header(index_pos, self.connections.len() as u32, self.chunk_infos.len() as u32);
+        let header = self.bag_header(
+            index_pos,
+            self.connections.len() as u32,
+            self.chunk_infos.len() as u32,
+        );
         let bytes = self.pos;
-        let io = |e| FormatError::Io { path: self.dest.clone(), source: e };
-        self.out.seek(SeekFrom::Start(super::record::MAGIC.len() as u64)).map_err(io)?;
+        let io = |e| FormatError::Io {
+            path: self.dest.clone(),
+            source: e,
+        };
+        self.out
+            .seek(SeekFrom::Start(super::record::MAGIC.len() as u64))
+            .map_err(io)?;
         self.out.write_all(&header).map_err(io)?;
         self.out.flush().map_err(io)?;
         let summary = BagSummary {
@@ -433,7 +485,10 @@ impl BagWriter {
             bytes,
         };
         drop(self.out);
-        self.tmp.persist().map_err(|e| FormatError::Io { path: self.dest.clone(), source: e.source })?;
+        self.tmp.persist().map_err(|e| FormatError::Io {
+            path: self.dest.clone(),
+            source: e.source,
+        })?;
         Ok(summary)
     }
 }
@@ -483,14 +538,23 @@ pub fn write_events_bag<S: EventSource + ?Sized>(
     path: &Path,
     opts: &EventBagOptions,
 ) -> Result<BagSummary, FormatError> {
-    let invalid = |problem: String| FormatError::InvalidArgument { path: path.to_path_buf(), problem };
+    let invalid = |problem: String| FormatError::InvalidArgument {
+        path: path.to_path_buf(),
+        problem,
+    };
     let Some(sensor) = opts.sensor.or(source.info().sensor) else {
-        return Err(invalid("the event source has no sensor size; set EventBagOptions::sensor".into()));
+        return Err(invalid(
+            "the event source has no sensor size; set EventBagOptions::sensor".into(),
+        ));
     };
     let unit = source.info().time_unit;
     match opts.batching {
-        EventBatching::Count(0) => return Err(invalid("EventBatching::Count needs at least 1".into())),
-        EventBatching::SliceNs(s) if s <= 0 => return Err(invalid("EventBatching::SliceNs needs > 0".into())),
+        EventBatching::Count(0) => {
+            return Err(invalid("EventBatching::Count needs at least 1".into()))
+        }
+        EventBatching::SliceNs(s) if s <= 0 => {
+            return Err(invalid("EventBatching::SliceNs needs > 0".into()))
+        }
         _ => {}
     }
     let mut writer = BagWriter::create(path, opts.writer)?;
@@ -498,7 +562,10 @@ pub fn write_events_bag<S: EventSource + ?Sized>(
     let mut batch = EventChunk::default();
     let mut buf = EventChunk::default();
     let mut slice_end: Option<i64> = None;
-    let source_err = |e: S::Error| FormatError::Source { path: path.to_path_buf(), source: Box::new(e) };
+    let source_err = |e: S::Error| FormatError::Source {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    };
     while source.next_chunk(&mut buf, 65_536).map_err(source_err)? {
         for i in 0..buf.len() {
             let t_ns = unit.convert(buf.t[i], TimeUnit::Ns);

@@ -34,7 +34,11 @@ pub struct Summary {
 }
 
 pub fn summarize<S: EventSource>(src: &mut S, chunk: usize) -> Result<Summary, S::Error> {
-    let mut s = Summary { min_x: u16::MAX, min_y: u16::MAX, ..Default::default() };
+    let mut s = Summary {
+        min_x: u16::MAX,
+        min_y: u16::MAX,
+        ..Default::default()
+    };
     let mut buf = EventChunk::default();
     while src.next_chunk(&mut buf, chunk)? {
         assert!(buf.is_consistent());
