@@ -49,12 +49,12 @@ pub use prophesee::raw::RawReader;
 pub use rosbag::index::{bag_connections, BagConnection};
 pub use rosbag::messages::EventMessageType;
 pub use rosbag::msgdefs;
-pub use zip::{open_ecd_zip, zip_entries, EcdZipReader, ZipEntry, ZipMember};
 pub use rosbag::reader::BagEventReader;
 pub use rosbag::writer::{
     write_events_bag, BagCompression, BagSummary, BagTopic, BagWriter, BagWriterOptions,
     EventBagOptions, EventBatching, ImuSample, RosMessageKind,
 };
+pub use zip::{open_ecd_zip, zip_entries, EcdZipReader, ZipEntry, ZipMember};
 
 use eventlab_core::{EventChunk, EventSource, StreamInfo};
 use std::path::Path;

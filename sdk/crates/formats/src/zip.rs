@@ -42,10 +42,12 @@ fn u16_at(b: &[u8], at: usize) -> Option<u16> {
     b.get(at..at + 2).map(|s| u16::from_le_bytes([s[0], s[1]]))
 }
 fn u32_at(b: &[u8], at: usize) -> Option<u32> {
-    b.get(at..at + 4).map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
+    b.get(at..at + 4)
+        .map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
 }
 fn u64_at(b: &[u8], at: usize) -> Option<u64> {
-    b.get(at..at + 8).map(|s| u64::from_le_bytes([s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]]))
+    b.get(at..at + 8)
+        .map(|s| u64::from_le_bytes([s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]]))
 }
 
 /// Lists the members of a zip archive.
@@ -55,10 +57,17 @@ pub fn zip_entries(path: &Path) -> Result<Vec<ZipEntry>, FormatError> {
     read_central_directory(&mut file, &ctx)
 }
 
-fn read_at(file: &mut File, pos: u64, len: usize, ctx: &Ctx, what: &str) -> Result<Vec<u8>, FormatError> {
+fn read_at(
+    file: &mut File,
+    pos: u64,
+    len: usize,
+    ctx: &Ctx,
+    what: &str,
+) -> Result<Vec<u8>, FormatError> {
     file.seek(SeekFrom::Start(pos)).map_err(|e| ctx.io(e))?;
     let mut buf = vec![0u8; len];
-    file.read_exact(&mut buf).map_err(|e| ctx.read_err(e, pos, what))?;
+    file.read_exact(&mut buf)
+        .map_err(|e| ctx.read_err(e, pos, what))?;
     Ok(buf)
 }
 
@@ -67,24 +76,36 @@ fn read_central_directory(file: &mut File, ctx: &Ctx) -> Result<Vec<ZipEntry>, F
     let tail_len = len.min(22 + 65_535) as usize;
     let tail_start = len - tail_len as u64;
     let tail = read_at(file, tail_start, tail_len, ctx, "the end of the archive")?;
-    let Some(eocd) = (0..tail_len.saturating_sub(21)).rev().find(|&i| u32_at(&tail, i) == Some(EOCD_SIG)) else {
+    let Some(eocd) = (0..tail_len.saturating_sub(21))
+        .rev()
+        .find(|&i| u32_at(&tail, i) == Some(EOCD_SIG))
+    else {
         return Err(ctx.corrupt(
             tail_start,
             "no end-of-central-directory record in the last 64 KiB: not a zip, or a truncated one",
         ));
     };
     let eocd_pos = tail_start + eocd as u64;
-    let bad = |what: &str| ctx.corrupt(eocd_pos, format!("end-of-central-directory record: {what}"));
+    let bad =
+        |what: &str| ctx.corrupt(eocd_pos, format!("end-of-central-directory record: {what}"));
     let mut entries = u64::from(u16_at(&tail, eocd + 10).ok_or_else(|| bad("cut short"))?);
     let mut cd_size = u64::from(u32_at(&tail, eocd + 12).ok_or_else(|| bad("cut short"))?);
     let mut cd_offset = u64::from(u32_at(&tail, eocd + 16).ok_or_else(|| bad("cut short"))?);
     if entries == 0xFFFF || cd_size == 0xFFFF_FFFF || cd_offset == 0xFFFF_FFFF {
-        let loc = eocd.checked_sub(20).ok_or_else(|| bad("zip64 locator missing"))?;
+        let loc = eocd
+            .checked_sub(20)
+            .ok_or_else(|| bad("zip64 locator missing"))?;
         if u32_at(&tail, loc) != Some(EOCD64_LOCATOR_SIG) {
             return Err(bad("zip64 values without a zip64 locator"));
         }
         let eocd64 = u64_at(&tail, loc + 8).ok_or_else(|| bad("zip64 locator cut short"))?;
-        let rec = read_at(file, eocd64, 56, ctx, "the zip64 end-of-central-directory record")?;
+        let rec = read_at(
+            file,
+            eocd64,
+            56,
+            ctx,
+            "the zip64 end-of-central-directory record",
+        )?;
         if u32_at(&rec, 0) != Some(EOCD64_SIG) {
             return Err(ctx.corrupt(eocd64, "zip64 end-of-central-directory signature missing"));
         }
@@ -97,7 +118,13 @@ fn read_central_directory(file: &mut File, ctx: &Ctx) -> Result<Vec<ZipEntry>, F
             "central directory at {cd_offset} (+{cd_size} bytes) lies outside the {len}-byte file"
         )));
     }
-    let cd = read_at(file, cd_offset, cd_size as usize, ctx, "the central directory")?;
+    let cd = read_at(
+        file,
+        cd_offset,
+        cd_size as usize,
+        ctx,
+        "the central directory",
+    )?;
     let mut out = Vec::new();
     let mut p = 0usize;
     for _ in 0..entries {
@@ -116,7 +143,9 @@ fn read_central_directory(file: &mut File, ctx: &Ctx) -> Result<Vec<ZipEntry>, F
         let comment_len = usize::from(u16_at(&cd, p + 32).ok_or_else(cut)?);
         let mut local_header = u64::from(u32_at(&cd, p + 42).ok_or_else(cut)?);
         let name = cd.get(p + 46..p + 46 + name_len).ok_or_else(cut)?;
-        let extra = cd.get(p + 46 + name_len..p + 46 + name_len + extra_len).ok_or_else(cut)?;
+        let extra = cd
+            .get(p + 46 + name_len..p + 46 + name_len + extra_len)
+            .ok_or_else(cut)?;
         // Zip64 extended information: only the fields saturated in the fixed part, in order.
         let mut e = 0;
         while e + 4 <= extra.len() {
@@ -194,7 +223,10 @@ pub fn open_ecd_zip(path: &Path, opts: &OpenOptions) -> Result<EcdZipReader, For
     let chosen = match &opts.zip_member {
         Some(m) => entries.iter().find(|e| &e.name == m),
         None => entries.iter().find(is_events).or_else(|| {
-            let txt: Vec<&ZipEntry> = entries.iter().filter(|e| e.name.ends_with(".txt")).collect();
+            let txt: Vec<&ZipEntry> = entries
+                .iter()
+                .filter(|e| e.name.ends_with(".txt"))
+                .collect();
             (txt.len() == 1).then(|| txt[0])
         }),
     };
@@ -204,7 +236,10 @@ pub fn open_ecd_zip(path: &Path, opts: &OpenOptions) -> Result<EcdZipReader, For
             path: path.to_path_buf(),
             problem: format!(
                 "no events member {}; the archive holds [{}{}] (set OpenOptions::zip_member)",
-                opts.zip_member.as_deref().map(|m| format!("{m:?}")).unwrap_or_else(|| "(events.txt)".into()),
+                opts.zip_member
+                    .as_deref()
+                    .map(|m| format!("{m:?}"))
+                    .unwrap_or_else(|| "(events.txt)".into()),
                 names.join(", "),
                 if entries.len() > 20 { ", ..." } else { "" }
             ),
@@ -213,18 +248,34 @@ pub fn open_ecd_zip(path: &Path, opts: &OpenOptions) -> Result<EcdZipReader, For
     if entry.encrypted {
         return Err(ctx.unsupported(format!("encrypted member {}", entry.name)));
     }
-    let local = read_at(&mut file, entry.local_header, 30, &ctx, "a local file header")?;
+    let local = read_at(
+        &mut file,
+        entry.local_header,
+        30,
+        &ctx,
+        "a local file header",
+    )?;
     if u32_at(&local, 0) != Some(LOCAL_SIG) {
-        return Err(ctx.corrupt(entry.local_header, format!("local header of {} missing", entry.name)));
+        return Err(ctx.corrupt(
+            entry.local_header,
+            format!("local header of {} missing", entry.name),
+        ));
     }
-    let skip = 30 + u64::from(u16_at(&local, 26).unwrap_or(0)) + u64::from(u16_at(&local, 28).unwrap_or(0));
+    let skip = 30
+        + u64::from(u16_at(&local, 26).unwrap_or(0))
+        + u64::from(u16_at(&local, 28).unwrap_or(0));
     let data_at = entry.local_header + skip;
     file.seek(SeekFrom::Start(data_at)).map_err(|e| ctx.io(e))?;
     let raw = BufReader::with_capacity(1 << 16, file).take(entry.compressed_size);
     let inner: Box<dyn Read + Send> = match entry.method {
         0 => Box::new(raw),
         8 => Box::new(flate2::bufread::DeflateDecoder::new(raw)),
-        m => return Err(ctx.unsupported(format!("compression method {m} of member {} (stored and deflate are read)", entry.name))),
+        m => {
+            return Err(ctx.unsupported(format!(
+                "compression method {m} of member {} (stored and deflate are read)",
+                entry.name
+            )))
+        }
     };
     let member = ZipMember {
         inner,

@@ -16,7 +16,8 @@ fn write_zip(path: &Path, members: &[(&str, &[u8], bool)]) {
     for (name, data, deflate) in members {
         let crc = crc32fast::hash(data);
         let body = if *deflate {
-            let mut e = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::default());
+            let mut e =
+                flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::default());
             e.write_all(data).unwrap();
             e.finish().unwrap()
         } else {
@@ -68,28 +69,62 @@ fn txt() -> Vec<u8> {
 
 #[test]
 fn zip_members_decode_like_the_text_file() {
-    let want = read_all(&mut open(&samples().join("ecd_slider_depth/events.txt"), &OpenOptions::new()).unwrap()).unwrap();
+    let want = read_all(
+        &mut open(
+            &samples().join("ecd_slider_depth/events.txt"),
+            &OpenOptions::new(),
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let text = txt();
     for deflate in [false, true] {
         let p = dir.path().join(format!("slider_depth_{deflate}.zip"));
-        write_zip(&p, &[("calib.txt", b"1 2 3", false), ("images/frame_00000000.png", b"\x89PNG", false), ("slider_depth/events.txt", &text, deflate)]);
+        write_zip(
+            &p,
+            &[
+                ("calib.txt", b"1 2 3", false),
+                ("images/frame_00000000.png", b"\x89PNG", false),
+                ("slider_depth/events.txt", &text, deflate),
+            ],
+        );
         assert_eq!(zip_entries(&p).unwrap().len(), 3);
         let mut r = open(&p, &OpenOptions::new()).unwrap();
         assert_eq!(r.format(), Format::EcdZip);
-        assert!(r.path().to_string_lossy().ends_with(".zip!slider_depth/events.txt"));
+        assert!(r
+            .path()
+            .to_string_lossy()
+            .ends_with(".zip!slider_depth/events.txt"));
         assert_eq!(read_all(&mut r).unwrap(), want, "deflate={deflate}");
     }
     // The only .txt member is taken when there is no events.txt; or one named explicitly.
     let p = dir.path().join("one.zip");
-    write_zip(&p, &[("seq.txt", b"0.5 1 2 1\n", true), ("x.png", b"", false)]);
-    assert_eq!(read_all(&mut open(&p, &OpenOptions::new()).unwrap()).unwrap().t, vec![500_000_000]);
+    write_zip(
+        &p,
+        &[("seq.txt", b"0.5 1 2 1\n", true), ("x.png", b"", false)],
+    );
+    assert_eq!(
+        read_all(&mut open(&p, &OpenOptions::new()).unwrap())
+            .unwrap()
+            .t,
+        vec![500_000_000]
+    );
     let p = dir.path().join("named.zip");
-    write_zip(&p, &[("a.txt", b"0.5 1 2 1\n", false), ("b.txt", b"0.25 1 2 0\n", false)]);
+    write_zip(
+        &p,
+        &[
+            ("a.txt", b"0.5 1 2 1\n", false),
+            ("b.txt", b"0.25 1 2 0\n", false),
+        ],
+    );
     let r = open(&p, &OpenOptions::new().zip_member("b.txt"));
     assert_eq!(read_all(&mut r.unwrap()).unwrap().t, vec![250_000_000]);
     let err = open(&p, &OpenOptions::new()).err().unwrap().to_string();
-    assert!(err.contains("[a.txt, b.txt]") && err.contains("named.zip"), "{err}");
+    assert!(
+        err.contains("[a.txt, b.txt]") && err.contains("named.zip"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -116,10 +151,18 @@ fn damaged_and_truncated_zips_are_errors() {
         }
     };
     let msg = err.to_string();
-    assert!(matches!(err, FormatError::Corrupt { .. }) && msg.contains("damaged") && msg.contains("crc.zip!events.txt"), "{msg}");
+    assert!(
+        matches!(err, FormatError::Corrupt { .. })
+            && msg.contains("damaged")
+            && msg.contains("crc.zip!events.txt"),
+        "{msg}"
+    );
     // Truncated: the end record is gone.
     let p = dir.path().join("cut.zip");
     std::fs::write(&p, &good[..good.len() / 2]).unwrap();
     let err = open(&p, &OpenOptions::new()).err().unwrap().to_string();
-    assert!(err.contains("cut.zip") && err.contains("truncated") && err.contains("byte offset "), "{err}");
+    assert!(
+        err.contains("cut.zip") && err.contains("truncated") && err.contains("byte offset "),
+        "{err}"
+    );
 }

@@ -288,11 +288,9 @@ impl EventSource for Aedat4Reader {
         out.clear();
         let max = max.max(1);
         while out.len() < max {
-            if self.pending.remaining() == 0 {
-                if self.done || !self.next_packet()? {
-                    self.done = true;
-                    break;
-                }
+            if self.pending.remaining() == 0 && (self.done || !self.next_packet()?) {
+                self.done = true;
+                break;
             }
             self.pending.drain_into(out, max);
         }

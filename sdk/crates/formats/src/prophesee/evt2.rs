@@ -56,12 +56,14 @@ impl Evt2Decoder {
                     });
                 }
                 0xA | 0xE | 0xF => check.stats.skipped_records += 1,
-                kind => return Err(check.ctx.corrupt(
-                    offset,
-                    format!(
+                kind => {
+                    return Err(check.ctx.corrupt(
+                        offset,
+                        format!(
                         "word {word:#010x} has event type {kind:#x}, which EVT 2.0 does not define"
                     ),
-                )),
+                    ))
+                }
             }
         }
         Ok(())

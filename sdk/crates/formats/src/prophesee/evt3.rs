@@ -81,12 +81,14 @@ impl Evt3Decoder {
                     self.time_low = 0;
                 }
                 0x7 | 0xA | 0xE | 0xF => check.stats.skipped_records += 1,
-                kind => return Err(check.ctx.corrupt(
-                    offset,
-                    format!(
+                kind => {
+                    return Err(check.ctx.corrupt(
+                        offset,
+                        format!(
                         "word {word:#06x} has event type {kind:#x}, which EVT 3.0 does not define"
                     ),
-                )),
+                    ))
+                }
             }
         }
         Ok(())
