@@ -14,6 +14,7 @@
 #![deny(missing_docs)]
 
 pub mod cache;
+pub mod count_match;
 pub mod error;
 pub mod export;
 pub mod file;
@@ -24,6 +25,7 @@ pub mod pipeline;
 pub mod subsample;
 
 pub use cache::{CacheEntry, FrameCache};
+pub use count_match::{match_event_counts, CountMatch};
 pub use error::FramesError;
 pub use file::{FramesFile, FramesMeta, FramesWriter};
 pub use generate::{
