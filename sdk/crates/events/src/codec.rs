@@ -1,0 +1,187 @@
+//! The decoders of the HDF5 filters eventlab undoes itself: shuffle, deflate and LZF.
+//!
+//! They mirror what libhdf5 (shuffle, deflate) and the h5py/PyTables LZF plugin do when
+//! reading, so a raw chunk decoded here is byte-identical to the same chunk read through
+//! libhdf5; the tests check exactly that. Each decoder works on whole buffers of known
+//! output size, which is what a chunk is.
+
+use std::cell::RefCell;
+
+/// Undoes HDF5's shuffle filter: `src` holds byte plane 0 of all elements, then plane 1,
+/// and so on; `dst` receives the elements. Trailing bytes (when the length is not a
+/// multiple of the element size) are copied unchanged, as libhdf5 does.
+pub(crate) fn unshuffle(src: &[u8], dst: &mut [u8], elem_size: usize) {
+    debug_assert_eq!(src.len(), dst.len());
+    if elem_size <= 1 {
+        dst.copy_from_slice(src);
+        return;
+    }
+    let n = src.len() / elem_size;
+    let body = n * elem_size;
+    for b in 0..elem_size {
+        let plane = &src[b * n..(b + 1) * n];
+        for (i, &byte) in plane.iter().enumerate() {
+            dst[i * elem_size + b] = byte;
+        }
+    }
+    dst[body..].copy_from_slice(&src[body..]);
+}
+
+/// Applies HDF5's shuffle filter (the inverse of [`unshuffle`]).
+pub(crate) fn shuffle(src: &[u8], dst: &mut [u8], elem_size: usize) {
+    debug_assert_eq!(src.len(), dst.len());
+    if elem_size <= 1 {
+        dst.copy_from_slice(src);
+        return;
+    }
+    let n = src.len() / elem_size;
+    let body = n * elem_size;
+    for b in 0..elem_size {
+        let plane = &mut dst[b * n..(b + 1) * n];
+        for (i, out) in plane.iter_mut().enumerate() {
+            *out = src[i * elem_size + b];
+        }
+    }
+    dst[body..].copy_from_slice(&src[body..]);
+}
+
+thread_local! {
+    static INFLATER: RefCell<flate2::Decompress> = RefCell::new(flate2::Decompress::new(true));
+}
+
+/// Inflates a zlib stream (HDF5's deflate filter) into exactly `dst.len()` bytes.
+pub(crate) fn inflate(src: &[u8], dst: &mut [u8]) -> Result<(), String> {
+    INFLATER.with(|cell| {
+        let mut d = cell.borrow_mut();
+        d.reset(true);
+        let status = d
+            .decompress(src, dst, flate2::FlushDecompress::Finish)
+            .map_err(|e| format!("deflate stream is corrupt: {e}"))?;
+        let produced = d.total_out() as usize;
+        match status {
+            flate2::Status::StreamEnd if produced == dst.len() => Ok(()),
+            flate2::Status::StreamEnd => Err(format!(
+                "deflate stream decoded to {produced} bytes, expected {}",
+                dst.len()
+            )),
+            _ => Err(format!(
+                "deflate stream ended early or is longer than the chunk ({produced} of {} bytes decoded)",
+                dst.len()
+            )),
+        }
+    })
+}
+
+/// Deflates `src` as a zlib stream at `level` (what libhdf5's deflate filter stores).
+pub(crate) fn deflate(src: &[u8], level: u32) -> Result<Vec<u8>, String> {
+    use std::io::Write;
+    let mut enc = flate2::write::ZlibEncoder::new(
+        Vec::with_capacity(src.len() / 2 + 1024),
+        flate2::Compression::new(level),
+    );
+    enc.write_all(src).map_err(|e| format!("deflate failed: {e}"))?;
+    enc.finish().map_err(|e| format!("deflate failed: {e}"))
+}
+
+/// Decompresses an LZF block (liblzf format, as stored by HDF5 filter 32000) into exactly
+/// `dst.len()` bytes.
+pub(crate) fn lzf_decompress(src: &[u8], dst: &mut [u8]) -> Result<(), String> {
+    let mut ip = 0usize;
+    let mut op = 0usize;
+    while ip < src.len() {
+        let ctrl = src[ip] as usize;
+        ip += 1;
+        if ctrl < 32 {
+            // Literal run of ctrl + 1 bytes.
+            let run = ctrl + 1;
+            if ip + run > src.len() {
+                return Err(format!("LZF literal at input byte {} runs past the end of the chunk", ip - 1));
+            }
+            if op + run > dst.len() {
+                return Err(format!("LZF data decodes to more than {} bytes", dst.len()));
+            }
+            dst[op..op + run].copy_from_slice(&src[ip..ip + run]);
+            ip += run;
+            op += run;
+        } else {
+            // Back reference: length (ctrl >> 5) + 2, extended by one byte when 7.
+            let mut len = ctrl >> 5;
+            if len == 7 {
+                let Some(&ext) = src.get(ip) else {
+                    return Err(format!("LZF back reference at input byte {} is cut off", ip - 1));
+                };
+                len += ext as usize;
+                ip += 1;
+            }
+            let Some(&low) = src.get(ip) else {
+                return Err(format!("LZF back reference at input byte {} is cut off", ip - 1));
+            };
+            ip += 1;
+            let distance = ((ctrl & 0x1f) << 8) + low as usize + 1;
+            let len = len + 2;
+            if distance > op {
+                return Err(format!("LZF back reference at input byte {} points before the start", ip - 2));
+            }
+            if op + len > dst.len() {
+                return Err(format!("LZF data decodes to more than {} bytes", dst.len()));
+            }
+            let from = op - distance;
+            if distance >= len {
+                dst.copy_within(from..from + len, op);
+            } else {
+                // Overlapping copy: repeats the last `distance` bytes, byte by byte.
+                for k in 0..len {
+                    dst[op + k] = dst[from + k];
+                }
+            }
+            op += len;
+        }
+    }
+    if op != dst.len() {
+        return Err(format!("LZF data decodes to {op} bytes, expected {}", dst.len()));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shuffle_round_trips_with_tail() {
+        let src: Vec<u8> = (0..35u8).collect();
+        let mut s = vec![0u8; 35];
+        let mut back = vec![0u8; 35];
+        shuffle(&src, &mut s, 4);
+        // Byte plane 0 first: elements 0..8 start at 0, 4, 8, ...
+        assert_eq!(&s[..8], &[0, 4, 8, 12, 16, 20, 24, 28]);
+        assert_eq!(&s[32..], &[32, 33, 34]);
+        unshuffle(&s, &mut back, 4);
+        assert_eq!(back, src);
+    }
+
+    #[test]
+    fn deflate_round_trips_and_rejects_garbage() {
+        let src: Vec<u8> = (0..100_000u32).flat_map(|i| (i / 7).to_le_bytes()).collect();
+        let z = deflate(&src, 4).unwrap();
+        assert!(z.len() < src.len() / 4);
+        let mut out = vec![0u8; src.len()];
+        inflate(&z, &mut out).unwrap();
+        assert_eq!(out, src);
+        let mut short = vec![0u8; src.len() - 1];
+        assert!(inflate(&z, &mut short).is_err());
+        assert!(inflate(&[1, 2, 3, 4], &mut out).is_err());
+    }
+
+    #[test]
+    fn lzf_decodes_hand_made_stream() {
+        // "abc" literal, then a back reference of length 6 at distance 3: "abcabcabc".
+        let stream = [2u8, b'a', b'b', b'c', (4 << 5) as u8, 2];
+        let mut out = vec![0u8; 9];
+        lzf_decompress(&stream, &mut out).unwrap();
+        assert_eq!(&out, b"abcabcabc");
+        let mut wrong = vec![0u8; 10];
+        assert!(lzf_decompress(&stream, &mut wrong).is_err());
+        assert!(lzf_decompress(&[0x40, 5], &mut out).is_err());
+    }
+}

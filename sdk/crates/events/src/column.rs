@@ -1,0 +1,229 @@
+//! One event column in a file: its dataset, stored type, and how a range of it is read.
+//!
+//! Foreign files store the same logical column in many types (u64 or i64 or f64 seconds
+//! timestamps, i16 or u16 coordinates, bool or u8 or ±1 polarity). A column is read in its
+//! stored type ([`ColumnData`]) and converted afterwards (see [`crate::convert`]), so every
+//! check (overflow, negative coordinate, bad polarity) sees the value as the file holds it.
+//!
+//! Reading goes through [`crate::rawchunk`] (raw chunks decoded in parallel outside
+//! libhdf5's global lock) when the dataset's filters allow it, and through an ordinary
+//! HDF5 hyperslab read otherwise.
+
+use crate::error::EventsError;
+use crate::open::classify_message;
+use crate::rawchunk::{ChunkCache, ChunkPlan};
+use hdf5::types::{FloatSize, IntSize, TypeDescriptor};
+use std::ops::Range;
+use std::path::Path;
+
+/// The stored element type of a column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum StorageType {
+    U8,
+    U16,
+    U32,
+    U64,
+    I8,
+    I16,
+    I32,
+    I64,
+    F32,
+    F64,
+    /// HDF5 boolean enum (h5py bool), one byte 0/1.
+    Bool,
+}
+
+impl StorageType {
+    /// Maps an HDF5 type to a storage type, if it is a plain number or boolean.
+    pub(crate) fn from_descriptor(d: &TypeDescriptor) -> Option<Self> {
+        Some(match d {
+            TypeDescriptor::Unsigned(IntSize::U1) => Self::U8,
+            TypeDescriptor::Unsigned(IntSize::U2) => Self::U16,
+            TypeDescriptor::Unsigned(IntSize::U4) => Self::U32,
+            TypeDescriptor::Unsigned(IntSize::U8) => Self::U64,
+            TypeDescriptor::Integer(IntSize::U1) => Self::I8,
+            TypeDescriptor::Integer(IntSize::U2) => Self::I16,
+            TypeDescriptor::Integer(IntSize::U4) => Self::I32,
+            TypeDescriptor::Integer(IntSize::U8) => Self::I64,
+            TypeDescriptor::Float(FloatSize::U4) => Self::F32,
+            TypeDescriptor::Float(FloatSize::U8) => Self::F64,
+            TypeDescriptor::Boolean => Self::Bool,
+            _ => return None,
+        })
+    }
+
+    /// Bytes per element.
+    pub(crate) fn size(self) -> usize {
+        match self {
+            Self::U8 | Self::I8 | Self::Bool => 1,
+            Self::U16 | Self::I16 => 2,
+            Self::U32 | Self::I32 | Self::F32 => 4,
+            Self::U64 | Self::I64 | Self::F64 => 8,
+        }
+    }
+
+    /// Whether the values are floating point.
+    pub(crate) fn is_float(self) -> bool {
+        matches!(self, Self::F32 | Self::F64)
+    }
+}
+
+/// Values of a column in their stored type.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum ColumnData {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+    U64(Vec<u64>),
+    I8(Vec<i8>),
+    I16(Vec<i16>),
+    I32(Vec<i32>),
+    I64(Vec<i64>),
+    F32(Vec<f32>),
+    F64(Vec<f64>),
+    /// Booleans as bytes 0/1.
+    Bool(Vec<u8>),
+}
+
+impl ColumnData {
+    /// `n` zeroed values of type `ty`.
+    pub(crate) fn zeroed(ty: StorageType, n: usize) -> Self {
+        match ty {
+            StorageType::U8 => Self::U8(vec![0; n]),
+            StorageType::U16 => Self::U16(vec![0; n]),
+            StorageType::U32 => Self::U32(vec![0; n]),
+            StorageType::U64 => Self::U64(vec![0; n]),
+            StorageType::I8 => Self::I8(vec![0; n]),
+            StorageType::I16 => Self::I16(vec![0; n]),
+            StorageType::I32 => Self::I32(vec![0; n]),
+            StorageType::I64 => Self::I64(vec![0; n]),
+            StorageType::F32 => Self::F32(vec![0.0; n]),
+            StorageType::F64 => Self::F64(vec![0.0; n]),
+            StorageType::Bool => Self::Bool(vec![0; n]),
+        }
+    }
+
+    /// The values as little-endian bytes to decode into (the in-memory layout on the
+    /// little-endian machines eventlab supports; see [`crate::rawchunk`]).
+    pub(crate) fn as_bytes_mut(&mut self) -> &mut [u8] {
+        match self {
+            Self::U8(v) | Self::Bool(v) => v.as_mut_slice(),
+            Self::U16(v) => bytemuck::cast_slice_mut(v),
+            Self::U32(v) => bytemuck::cast_slice_mut(v),
+            Self::U64(v) => bytemuck::cast_slice_mut(v),
+            Self::I8(v) => bytemuck::cast_slice_mut(v),
+            Self::I16(v) => bytemuck::cast_slice_mut(v),
+            Self::I32(v) => bytemuck::cast_slice_mut(v),
+            Self::I64(v) => bytemuck::cast_slice_mut(v),
+            Self::F32(v) => bytemuck::cast_slice_mut(v),
+            Self::F64(v) => bytemuck::cast_slice_mut(v),
+        }
+    }
+}
+
+/// One opened column.
+pub(crate) struct Column {
+    /// Full dataset path, for messages.
+    pub(crate) name: String,
+    pub(crate) ds: hdf5::Dataset,
+    pub(crate) storage: StorageType,
+    pub(crate) len: u64,
+    /// Parallel raw-chunk decoding plan, when the filters allow it.
+    pub(crate) plan: Option<ChunkPlan>,
+    /// The last decoded chunk that a read used only in part.
+    pub(crate) cache: ChunkCache,
+}
+
+impl Column {
+    /// Opens dataset `name` of `file` as the `role` column.
+    pub(crate) fn open(
+        file: &hdf5::File,
+        path: &Path,
+        name: &str,
+        role: &'static str,
+    ) -> Result<Self, EventsError> {
+        if !link_exists(file, name) {
+            return Err(EventsError::MissingDataset {
+                path: path.to_path_buf(),
+                dataset: name.to_string(),
+                role: role.to_string(),
+            });
+        }
+        let ds = file.dataset(name).map_err(|e| {
+            classify_message(path, &crate::error::flatten(&e), &format!("cannot open dataset {name}"))
+        })?;
+        let unsupported = |found: String| EventsError::UnsupportedColumn {
+            path: path.to_path_buf(),
+            dataset: name.to_string(),
+            role: role.to_string(),
+            found,
+        };
+        let shape = ds.shape();
+        if shape.len() != 1 {
+            return Err(unsupported(format!("shape {shape:?} (a 1-D dataset is needed)")));
+        }
+        let desc = ds
+            .dtype()
+            .and_then(|t| t.to_descriptor())
+            .map_err(|e| EventsError::hdf5(path, format!("cannot read the type of {name}"), &e))?;
+        let storage = StorageType::from_descriptor(&desc)
+            .ok_or_else(|| unsupported(format!("type {desc}")))?;
+        crate::filters::check_available(&ds, path, name)?;
+        let plan = ChunkPlan::for_dataset(&ds, storage);
+        Ok(Self {
+            name: name.to_string(),
+            ds,
+            storage,
+            len: shape[0] as u64,
+            plan,
+            cache: ChunkCache::default(),
+        })
+    }
+
+    /// Reads `range` through an HDF5 hyperslab (libhdf5 decompresses, under its lock).
+    pub(crate) fn read_hyperslab(
+        &self,
+        path: &Path,
+        range: Range<u64>,
+    ) -> Result<ColumnData, EventsError> {
+        let r = range.start as usize..range.end as usize;
+        let fail = |e: hdf5::Error| {
+            classify_message(
+                path,
+                &crate::error::flatten(&e),
+                &format!("cannot read {}[{}..{}]", self.name, range.start, range.end),
+            )
+        };
+        let ds = &self.ds;
+        Ok(match self.storage {
+            StorageType::U8 => ColumnData::U8(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::U16 => ColumnData::U16(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::U32 => ColumnData::U32(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::U64 => ColumnData::U64(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::I8 => ColumnData::I8(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::I16 => ColumnData::I16(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::I32 => ColumnData::I32(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::I64 => ColumnData::I64(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::F32 => ColumnData::F32(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::F64 => ColumnData::F64(ds.read_slice_1d(r).map_err(fail)?.to_vec()),
+            StorageType::Bool => {
+                let v: Vec<bool> = ds.read_slice_1d(r).map_err(fail)?.to_vec();
+                ColumnData::Bool(v.into_iter().map(u8::from).collect())
+            }
+        })
+    }
+}
+
+/// Whether `name` (an absolute path such as `/events/t`) exists, checking each component so
+/// a missing group does not raise an HDF5 error.
+pub(crate) fn link_exists(file: &hdf5::File, name: &str) -> bool {
+    let mut prefix = String::new();
+    for part in name.split('/').filter(|s| !s.is_empty()) {
+        prefix.push('/');
+        prefix.push_str(part);
+        if !file.link_exists(&prefix) {
+            return false;
+        }
+    }
+    !prefix.is_empty()
+}

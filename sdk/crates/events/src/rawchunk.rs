@@ -1,0 +1,312 @@
+//! Reading columns by decoding raw HDF5 chunks in parallel.
+//!
+//! Why: every libhdf5 call runs under hdf5-metno's global lock, so an ordinary hyperslab
+//! read decompresses one chunk at a time on one core, however many cores the machine has.
+//! Here only the cheap part happens under the lock (looking up a chunk and copying its
+//! compressed bytes with `H5Dread_chunk`); undoing deflate/LZF and shuffle runs on the rayon
+//! pool, all columns and chunks of a read at once.
+//!
+//! Only pipelines this module decodes exactly like libhdf5 are taken: no filter, shuffle,
+//! deflate, LZF, shuffle + deflate, shuffle + LZF, on 1-D chunked little-endian datasets.
+//! Anything else (and any chunk that was never written) goes through the hyperslab path.
+//! Per-chunk filter masks (filters skipped for a chunk, as optional LZF does when a chunk
+//! does not compress) are honoured.
+
+use crate::codec;
+use crate::column::{Column, ColumnData, StorageType};
+use crate::error::EventsError;
+use hdf5::filters::Filter;
+use rayon::prelude::*;
+use std::ops::Range;
+use std::path::Path;
+use std::sync::Arc;
+
+/// One decoding step, in the order libhdf5 applied it when writing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Codec {
+    Shuffle,
+    Deflate,
+    Lzf,
+}
+
+/// How to decode the raw chunks of one dataset.
+#[derive(Debug, Clone)]
+pub(crate) struct ChunkPlan {
+    /// Elements per chunk.
+    pub(crate) chunk_len: u64,
+    /// Bytes per element.
+    pub(crate) elem_size: usize,
+    /// The filter pipeline, write order.
+    pub(crate) codecs: Vec<Codec>,
+}
+
+impl ChunkPlan {
+    /// A plan for `ds`, or `None` if its storage needs libhdf5 to decode.
+    pub(crate) fn for_dataset(ds: &hdf5::Dataset, storage: StorageType) -> Option<Self> {
+        if cfg!(target_endian = "big") || !ds.is_chunked() {
+            return None;
+        }
+        let chunk = ds.chunk()?;
+        if chunk.len() != 1 || chunk[0] == 0 {
+            return None;
+        }
+        let dtype = ds.dtype().ok()?;
+        if dtype.size() != storage.size() {
+            return None;
+        }
+        if storage.size() > 1 && dtype.byte_order() != hdf5::datatype::ByteOrder::LittleEndian {
+            return None;
+        }
+        let codecs: Vec<Codec> = ds
+            .filters()
+            .iter()
+            .map(|f| match f {
+                Filter::Shuffle => Some(Codec::Shuffle),
+                Filter::Deflate(_) => Some(Codec::Deflate),
+                Filter::LZF => Some(Codec::Lzf),
+                _ => None,
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let supported = matches!(
+            codecs.as_slice(),
+            [] | [Codec::Shuffle]
+                | [Codec::Deflate]
+                | [Codec::Lzf]
+                | [Codec::Shuffle, Codec::Deflate]
+                | [Codec::Shuffle, Codec::Lzf]
+        );
+        supported.then(|| Self { chunk_len: chunk[0] as u64, elem_size: storage.size(), codecs })
+    }
+
+    fn chunk_bytes(&self) -> usize {
+        self.chunk_len as usize * self.elem_size
+    }
+}
+
+/// The last decoded chunk of a column that a read used only in part (the next sequential
+/// read starts inside it).
+#[derive(Debug, Default)]
+pub(crate) struct ChunkCache {
+    entry: Option<(u64, Arc<Vec<u8>>)>,
+}
+
+struct RawChunk {
+    bytes: Vec<u8>,
+    /// Bit i set: filter i of the pipeline was skipped for this chunk.
+    mask: u32,
+    /// Byte address in the file, for messages.
+    addr: u64,
+}
+
+enum Source {
+    Raw(RawChunk),
+    Cached(Arc<Vec<u8>>),
+}
+
+struct Task<'a> {
+    column: usize,
+    name: &'a str,
+    plan: &'a ChunkPlan,
+    chunk: u64,
+    source: Source,
+    dest: &'a mut [u8],
+    /// Byte offset inside the decoded chunk where `dest` starts.
+    skip: usize,
+    /// Keep the decoded chunk for the next read.
+    keep: bool,
+}
+
+/// Copies the compressed bytes of the chunk starting at element `offset`, or `None` if the
+/// chunk was never written (HDF5 would return the fill value).
+fn read_raw(ds: &hdf5::Dataset, offset: u64) -> hdf5::Result<Option<RawChunk>> {
+    use hdf5_sys::h5::{haddr_t, hsize_t, HADDR_UNDEF};
+    hdf5::sync::sync(|| unsafe {
+        let off: [hsize_t; 1] = [offset as hsize_t];
+        let mut mask: u32 = 0;
+        let mut addr: haddr_t = 0;
+        let mut size: hsize_t = 0;
+        hdf5::h5check(hdf5_sys::h5d::H5Dget_chunk_info_by_coord(
+            ds.id(),
+            off.as_ptr(),
+            &mut mask,
+            &mut addr,
+            &mut size,
+        ))?;
+        if addr == HADDR_UNDEF || size == 0 {
+            return Ok(None);
+        }
+        let mut bytes = vec![0u8; size as usize];
+        let mut filters: u32 = 0;
+        hdf5::h5check(hdf5_sys::h5d::H5Dread_chunk(
+            ds.id(),
+            hdf5_sys::h5p::H5P_DEFAULT,
+            off.as_ptr(),
+            &mut filters,
+            bytes.as_mut_ptr().cast(),
+        ))?;
+        Ok(Some(RawChunk { bytes, mask: filters, addr: addr as u64 }))
+    })
+}
+
+/// Undoes the pipeline of `plan` on one raw chunk, writing exactly `out.len()` bytes.
+fn decode_chunk(plan: &ChunkPlan, raw: &RawChunk, out: &mut [u8]) -> Result<(), String> {
+    let active: Vec<Codec> = plan
+        .codecs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| raw.mask & (1u32 << i) == 0)
+        .map(|(_, c)| *c)
+        .rev()
+        .collect();
+    if active.is_empty() {
+        if raw.bytes.len() != out.len() {
+            return Err(format!("stored {} bytes, expected {}", raw.bytes.len(), out.len()));
+        }
+        out.copy_from_slice(&raw.bytes);
+        return Ok(());
+    }
+    let apply = |codec: Codec, src: &[u8], dst: &mut [u8]| -> Result<(), String> {
+        match codec {
+            Codec::Deflate => codec::inflate(src, dst),
+            Codec::Lzf => codec::lzf_decompress(src, dst),
+            Codec::Shuffle => {
+                if src.len() != dst.len() {
+                    return Err(format!("shuffled data has {} bytes, expected {}", src.len(), dst.len()));
+                }
+                codec::unshuffle(src, dst, plan.elem_size);
+                Ok(())
+            }
+        }
+    };
+    match active.as_slice() {
+        [only] => apply(*only, &raw.bytes, out),
+        [first, second] => SCRATCH.with(|cell| {
+            let mut scratch = cell.borrow_mut();
+            scratch.clear();
+            scratch.resize(out.len(), 0);
+            apply(*first, &raw.bytes, &mut scratch)?;
+            apply(*second, &scratch, out)
+        }),
+        _ => Err("unsupported filter pipeline".to_string()),
+    }
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+fn run_task(path: &Path, task: Task<'_>) -> Result<Option<(usize, u64, Arc<Vec<u8>>)>, EventsError> {
+    let chunk_bytes = task.plan.chunk_bytes();
+    match task.source {
+        Source::Cached(buf) => {
+            task.dest.copy_from_slice(&buf[task.skip..task.skip + task.dest.len()]);
+            Ok(None)
+        }
+        Source::Raw(raw) => {
+            let corrupt = |problem: String| EventsError::CorruptChunk {
+                path: path.to_path_buf(),
+                dataset: task.name.to_string(),
+                chunk: task.chunk,
+                offset: raw.addr,
+                problem,
+            };
+            if task.skip == 0 && task.dest.len() == chunk_bytes && !task.keep {
+                decode_chunk(task.plan, &raw, task.dest).map_err(corrupt)?;
+                return Ok(None);
+            }
+            let mut whole = vec![0u8; chunk_bytes];
+            decode_chunk(task.plan, &raw, &mut whole).map_err(corrupt)?;
+            task.dest.copy_from_slice(&whole[task.skip..task.skip + task.dest.len()]);
+            Ok(task.keep.then(|| (task.column, task.chunk, Arc::new(whole))))
+        }
+    }
+}
+
+/// Reads `range` of every column, decoding raw chunks in parallel where a column has a
+/// plan and reading a hyperslab otherwise.
+pub(crate) fn read_columns(
+    path: &Path,
+    cols: &mut [&mut Column],
+    range: Range<u64>,
+) -> Result<Vec<ColumnData>, EventsError> {
+    let n = (range.end - range.start) as usize;
+    if n == 0 {
+        return Ok(cols.iter().map(|c| ColumnData::zeroed(c.storage, 0)).collect());
+    }
+    let mut datas: Vec<ColumnData> = Vec::with_capacity(cols.len());
+    let mut fast: Vec<bool> = Vec::with_capacity(cols.len());
+    for col in cols.iter() {
+        if col.plan.is_some() {
+            datas.push(ColumnData::zeroed(col.storage, n));
+            fast.push(true);
+        } else {
+            datas.push(col.read_hyperslab(path, range.clone())?);
+            fast.push(false);
+        }
+    }
+    // Phase 1 (under libhdf5's lock, sequential and cheap): gather the compressed chunks.
+    let mut tasks: Vec<Task<'_>> = Vec::new();
+    let mut fallback: Vec<usize> = Vec::new();
+    for (ci, data) in datas.iter_mut().enumerate() {
+        if !fast[ci] {
+            continue;
+        }
+        let col: &Column = cols[ci];
+        let Some(plan) = col.plan.as_ref() else { continue };
+        let es = plan.elem_size;
+        let l = plan.chunk_len;
+        let first = range.start / l;
+        let last = (range.end - 1) / l;
+        let mut rest: &mut [u8] = data.as_bytes_mut();
+        let mut column_tasks = Vec::new();
+        let mut unallocated = false;
+        for c in first..=last {
+            let c_start = c * l;
+            let lo = range.start.max(c_start);
+            let hi = range.end.min(c_start + l);
+            let (dest, tail) = rest.split_at_mut((hi - lo) as usize * es);
+            rest = tail;
+            let full = lo == c_start && hi == c_start + l;
+            let source = match &col.cache.entry {
+                Some((cached, buf)) if *cached == c => Source::Cached(Arc::clone(buf)),
+                _ => match read_raw(&col.ds, c_start) {
+                    Ok(Some(raw)) => Source::Raw(raw),
+                    Ok(None) => {
+                        unallocated = true;
+                        break;
+                    }
+                    Err(e) => return Err(crate::open::classify_message(
+                        path,
+                        &crate::error::flatten(&e),
+                        &format!("cannot read chunk {c} of {}", col.name),
+                    )),
+                },
+            };
+            column_tasks.push(Task {
+                column: ci,
+                name: &col.name,
+                plan,
+                chunk: c,
+                source,
+                dest,
+                skip: (lo - c_start) as usize * es,
+                keep: !full && c == last,
+            });
+        }
+        if unallocated {
+            fallback.push(ci);
+        } else {
+            tasks.extend(column_tasks);
+        }
+    }
+    // Phase 2 (no lock): decode everything at once on the rayon pool.
+    let kept: Vec<Option<(usize, u64, Arc<Vec<u8>>)>> =
+        tasks.into_par_iter().map(|t| run_task(path, t)).collect::<Result<_, _>>()?;
+    for (ci, chunk, buf) in kept.into_iter().flatten() {
+        cols[ci].cache.entry = Some((chunk, buf));
+    }
+    for ci in fallback {
+        datas[ci] = cols[ci].read_hyperslab(path, range.clone())?;
+    }
+    Ok(datas)
+}
