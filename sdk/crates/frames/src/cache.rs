@@ -91,6 +91,22 @@ impl FrameCache {
         self.root.join(format!("frames-{}.h5", key.short()))
     }
 
+    /// The cached frames for `params` over the event file at `source_path` (any layout
+    /// [`eventlab_events::EventReader`] reads) whose content has `source_checksum`, building
+    /// them if there is no valid entry. Returns the frames file's path.
+    pub fn get_or_build(
+        &self,
+        source_path: &Path,
+        source_checksum: &str,
+        params: &FrameParams,
+    ) -> Result<PathBuf, FramesError> {
+        let mut open =
+            || eventlab_events::EventReader::open(source_path).map_err(FramesError::source);
+        Ok(self
+            .get_or_build_with(source_checksum, params, &mut open)?
+            .path)
+    }
+
     /// The cached frames for `params` over the source that `open_source` opens, building them
     /// if there is no valid entry.
     pub fn get_or_build_with<S: EventSource + Send>(

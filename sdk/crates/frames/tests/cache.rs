@@ -183,3 +183,45 @@ fn concurrent_builders_of_one_key_both_succeed() {
         .collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
+
+#[test]
+fn builds_from_a_standard_event_file() {
+    use eventlab_events::{EventFileMeta, StandardWriter};
+    let dir = tempfile::tempdir().unwrap();
+    let ev = random_stream(21, 40_000, SENSOR, &[]);
+    let src = dir.path().join("events.h5");
+    let meta = EventFileMeta {
+        time_unit: TimeUnit::Us,
+        sensor: SENSOR,
+        camera: String::new(),
+        source_file: String::new(),
+        source_sha256: String::new(),
+    };
+    let mut w = StandardWriter::create(&src, &meta).unwrap();
+    w.append(&ev).unwrap();
+    w.finish().unwrap();
+    let sha = eventlab_core::cache_key::sha256_file(&src).unwrap();
+    let cache = FrameCache::new(dir.path().join("cache"));
+    let params = FrameParams::time_window(1.0);
+    let path = cache.get_or_build(&src, &sha, &params).unwrap();
+    let mut f = FramesFile::open(&path).unwrap();
+    assert_eq!(f.source_checksum(), sha);
+    let (want, _) = eventlab_frames::generate_in_memory(
+        &mut MemorySource::new(ev, TimeUnit::Us, Some(SENSOR)),
+        &params,
+        eventlab_frames::HotPixelSet::empty(SENSOR),
+    )
+    .unwrap();
+    assert_eq!(f.places(), want.places);
+    let mut buf = Vec::new();
+    let n = 2 * SENSOR.pixels();
+    for i in 0..f.len() {
+        f.read_frame(i, &mut buf).unwrap();
+        assert_eq!(buf, want.counts[i * n..(i + 1) * n]);
+    }
+    let missing = cache
+        .get_or_build(&dir.path().join("nope.h5"), "x", &params)
+        .unwrap_err()
+        .to_string();
+    assert!(missing.contains("nope.h5"), "{missing}");
+}
