@@ -13,6 +13,7 @@
 
 #![deny(missing_docs)]
 
+pub mod bench;
 pub mod cache;
 pub mod count_match;
 pub mod error;
@@ -24,6 +25,7 @@ pub mod params;
 pub mod pipeline;
 pub mod subsample;
 
+pub use bench::{run_frames_benchmark, BenchOptions, BenchReport};
 pub use cache::{CacheEntry, FrameCache};
 pub use count_match::{match_event_counts, CountMatch};
 pub use error::FramesError;

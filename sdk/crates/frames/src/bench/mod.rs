@@ -1,0 +1,460 @@
+//! The frame benchmark (`eventlab bench frames`, or
+//! `cargo run --release -p eventlab-frames --example bench_frames`).
+//!
+//! Not a test: it measures, once, on one machine, eventlab's frame generation against its
+//! peers and against the I/O floor, on the same file in the same run:
+//! - **floor**: reading and decompressing the same datasets with the same reader, without
+//!   framing — no framing implementation over this reader can beat it;
+//! - **eventlab**: frames generated in memory (read on one thread, counted on another);
+//! - **eventlab → file**: the same, plus writing the frames HDF5 (compressed);
+//! - **numpy**: `bench/numpy_frames.py`, the best honest numpy version (h5py reads the
+//!   columns, one `np.bincount` per group of frames), checked to produce the same frames
+//!   (same count, same checksum over every count);
+//! - **tonic**: `tonic.transforms.ToFrame`, when importable (its own slicing rules).
+//!
+//! The recording is synthetic, 346x260, written in the standard format twice: without
+//! compression and with shuffle + deflate level 4 ("gzip 4"). Every tool reads the same
+//! file from a warm page cache (each file is read once before timing). Peak memory is the
+//! process's resident high-water mark during each step (reset between steps on Linux).
+
+mod data;
+pub mod memory;
+
+use eventlab_core::{EventChunk, EventSource, Place, SensorSize};
+use eventlab_events::{Compression, EventReader};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::generate::{generate_frames_prefetched, FrameSink, DEFAULT_CHUNK_EVENTS};
+use crate::{build_frames_file, FrameParams, FramesError, HotPixelSet};
+
+/// The peer script, embedded so the benchmark runs from any installed binary.
+const NUMPY_SCRIPT: &str = include_str!("../../bench/numpy_frames.py");
+
+/// What to benchmark.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchOptions {
+    /// Folder for the recordings and scratch files (reused between runs).
+    pub work_dir: PathBuf,
+    /// Events in the recording.
+    pub n_events: u64,
+    /// Duration of the recording in seconds.
+    pub duration_s: u64,
+    /// Sensor size.
+    pub sensor: SensorSize,
+    /// Time-window mode to time.
+    pub window_ms: f64,
+    /// Event-count mode to time.
+    pub events_per_frame: u64,
+    /// Python interpreter for the peers (`None`: skip them).
+    pub python: Option<String>,
+    /// Seed of the synthetic recording.
+    pub seed: u64,
+}
+
+impl Default for BenchOptions {
+    /// 50 million events, 60 s, 346x260, 33 ms windows and 25,000-event frames.
+    fn default() -> Self {
+        Self {
+            work_dir: std::env::temp_dir().join("eventlab-bench-frames"),
+            n_events: 50_000_000,
+            duration_s: 60,
+            sensor: SensorSize::new(346, 260),
+            window_ms: 33.0,
+            events_per_frame: 25_000,
+            python: Some("python3".into()),
+            seed: 2026,
+        }
+    }
+}
+
+/// One measured step.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BenchRow {
+    /// `plain` or `gzip4`.
+    pub file: String,
+    /// `33 ms windows` or `25000 events`.
+    pub mode: String,
+    /// `floor`, `eventlab`, `eventlab -> file`, `numpy`, `tonic`.
+    pub tool: String,
+    /// Wall time, seconds (`None`: skipped).
+    pub seconds: Option<f64>,
+    /// Peak resident memory during the step, MiB.
+    pub peak_rss_mib: Option<f64>,
+    /// Frames produced.
+    pub frames: Option<u64>,
+    /// Why skipped, or what was checked.
+    pub note: String,
+}
+
+/// Everything the benchmark measured.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BenchReport {
+    /// Events in the recording.
+    pub n_events: u64,
+    /// Recording files and their sizes in bytes.
+    pub files: Vec<(String, u64)>,
+    /// All measured steps.
+    pub rows: Vec<BenchRow>,
+    /// Seed of the recording.
+    pub seed: u64,
+    /// Threads rayon used for decompression.
+    pub threads: usize,
+}
+
+/// Counts frames; touches each so no work can be skipped.
+#[derive(Default)]
+struct CountingSink {
+    frames: u64,
+    touched: u64,
+}
+
+impl FrameSink for CountingSink {
+    fn frame(&mut self, place: Place, _: u64, counts: &[u32]) -> Result<(), FramesError> {
+        self.frames += 1;
+        self.touched = self.touched.wrapping_add(counts[0] as u64 + place.n_events);
+        Ok(())
+    }
+}
+
+/// The checksum numpy computes: sum of count * ((frame * 7919 + cell) % 65521).
+#[derive(Default)]
+struct ChecksumSink {
+    frames: u64,
+    events: u64,
+    sum: u64,
+}
+
+impl FrameSink for ChecksumSink {
+    fn frame(&mut self, place: Place, _: u64, counts: &[u32]) -> Result<(), FramesError> {
+        let k = place.id as u64;
+        for (j, &c) in counts.iter().enumerate() {
+            if c != 0 {
+                self.sum += c as u64 * ((k * 7919 + j as u64) % 65521);
+            }
+        }
+        self.frames += 1;
+        self.events += place.n_events;
+        Ok(())
+    }
+}
+
+fn open(path: &Path) -> Result<EventReader, FramesError> {
+    EventReader::open(path).map_err(FramesError::source)
+}
+
+/// Times `f`, with the peak-RSS counter reset first.
+fn measure<T>(
+    f: impl FnOnce() -> Result<T, FramesError>,
+) -> Result<(f64, Option<f64>, T), FramesError> {
+    let resettable = memory::reset_peak_rss();
+    let t0 = Instant::now();
+    let out = f()?;
+    let secs = t0.elapsed().as_secs_f64();
+    let rss = if resettable {
+        memory::peak_rss_mib()
+    } else {
+        None
+    };
+    Ok((secs, rss, out))
+}
+
+fn read_all(path: &Path) -> Result<u64, FramesError> {
+    let mut r = open(path)?;
+    let mut chunk = EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS);
+    let mut n = 0u64;
+    while r
+        .next_chunk(&mut chunk, DEFAULT_CHUNK_EVENTS)
+        .map_err(FramesError::source)?
+    {
+        n += chunk.len() as u64;
+    }
+    Ok(n)
+}
+
+#[derive(serde::Deserialize)]
+struct PeerOutput {
+    #[serde(default)]
+    skipped: Option<String>,
+    #[serde(default)]
+    total_s: Option<f64>,
+    #[serde(default)]
+    read_s: Option<f64>,
+    #[serde(default)]
+    frames: Option<u64>,
+    #[serde(default)]
+    checksum: Option<u64>,
+    #[serde(default)]
+    peak_rss_mb: Option<f64>,
+}
+
+fn run_peer(
+    python: &str,
+    script: &Path,
+    file: &Path,
+    opts: &BenchOptions,
+    window_ticks: Option<i64>,
+    tool: &str,
+) -> Result<PeerOutput, String> {
+    let mut cmd = std::process::Command::new(python);
+    cmd.arg(script).arg("--file").arg(file).args([
+        "--width",
+        &opts.sensor.width.to_string(),
+        "--height",
+        &opts.sensor.height.to_string(),
+        "--tool",
+        tool,
+    ]);
+    match window_ticks {
+        Some(w) => cmd.args(["--window-ticks", &w.to_string()]),
+        None => cmd.args(["--events-per-frame", &opts.events_per_frame.to_string()]),
+    };
+    let out = cmd
+        .output()
+        .map_err(|e| format!("cannot run {python}: {e}"))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(format!(
+            "{tool} failed: {}",
+            err.lines().last().unwrap_or("")
+        ));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().last().unwrap_or("");
+    serde_json::from_str(line).map_err(|e| format!("{tool} printed no result ({e}): {line}"))
+}
+
+/// Runs the whole benchmark (see the module doc). Takes minutes for 50 million events.
+pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesError> {
+    std::fs::create_dir_all(&opts.work_dir).map_err(|e| FramesError::io(&opts.work_dir, e))?;
+    let script = opts.work_dir.join("numpy_frames.py");
+    eventlab_core::atomic::write_bytes(&script, NUMPY_SCRIPT.as_bytes())?;
+    let mut report = BenchReport {
+        n_events: opts.n_events,
+        files: vec![],
+        rows: vec![],
+        seed: opts.seed,
+        threads: rayon::current_num_threads(),
+    };
+    let recordings = [
+        ("plain", Compression::None),
+        ("gzip4", Compression::Deflate { level: 4 }),
+    ];
+    for (name, compression) in recordings {
+        let file = data::make_recording(
+            &opts.work_dir,
+            opts.n_events,
+            opts.duration_s,
+            opts.sensor,
+            opts.seed,
+            compression,
+        )?;
+        let size = std::fs::metadata(&file)
+            .map_err(|e| FramesError::io(&file, e))?
+            .len();
+        report
+            .files
+            .push((format!("{name}: {}", file.display()), size));
+        read_all(&file)?; // warm the page cache for every tool alike
+        let unit = open(&file)?.info().time_unit;
+        let modes = [
+            (
+                format!("{} ms windows", opts.window_ms),
+                FrameParams::time_window(opts.window_ms),
+            ),
+            (
+                format!("{} events", opts.events_per_frame),
+                FrameParams::event_count(opts.events_per_frame),
+            ),
+        ];
+        for (mode, params) in modes {
+            let row = |tool: &str, seconds, rss, frames, note: String| BenchRow {
+                file: name.into(),
+                mode: mode.clone(),
+                tool: tool.into(),
+                seconds,
+                peak_rss_mib: rss,
+                frames,
+                note,
+            };
+            let (s, rss, n) = measure(|| read_all(&file))?;
+            report.rows.push(row(
+                "floor",
+                Some(s),
+                rss,
+                None,
+                format!("{n} events read and decompressed"),
+            ));
+
+            let hot = HotPixelSet::empty(opts.sensor);
+            let (s, rss, sink) = measure(|| {
+                let mut sink = CountingSink::default();
+                generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
+                Ok(sink)
+            })?;
+            let eventlab_frames = sink.frames;
+            report.rows.push(row(
+                "eventlab",
+                Some(s),
+                rss,
+                Some(sink.frames),
+                format!("touch {}", sink.touched % 10),
+            ));
+
+            let out = opts.work_dir.join("bench-frames-out.h5");
+            let (s, rss, _) =
+                measure(|| build_frames_file(&mut || open(&file), &params, "bench", "", &out))?;
+            let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+            let _ = std::fs::remove_file(&out);
+            report.rows.push(row(
+                "eventlab -> file",
+                Some(s),
+                rss,
+                Some(eventlab_frames),
+                format!("frames file {:.1} MB", size as f64 / 1e6),
+            ));
+
+            let Some(python) = &opts.python else {
+                report
+                    .rows
+                    .push(row("numpy", None, None, None, "skipped (no python)".into()));
+                continue;
+            };
+            let mut check = ChecksumSink::default();
+            generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut check)?;
+            let window_ticks = params.window_ticks(unit)?;
+            for tool in ["numpy", "tonic"] {
+                match run_peer(python, &script, &file, opts, window_ticks, tool) {
+                    Ok(p) if p.skipped.is_some() => report.rows.push(row(
+                        tool,
+                        None,
+                        None,
+                        None,
+                        format!("skipped: {}", p.skipped.unwrap_or_default()),
+                    )),
+                    Ok(p) => {
+                        let note = match (tool, p.checksum) {
+                            ("numpy", Some(c)) if c == check.sum && p.frames == Some(check.frames) => {
+                                format!("same frames as eventlab (checksum {c}); h5py read {:.2} s", p.read_s.unwrap_or(0.0))
+                            }
+                            ("numpy", c) => format!("FRAMES DIFFER: numpy {:?} frames checksum {c:?}, eventlab {} frames checksum {}", p.frames, check.frames, check.sum),
+                            _ => format!("own slicing rules; read + structured array {:.2} s", p.read_s.unwrap_or(0.0)),
+                        };
+                        report
+                            .rows
+                            .push(row(tool, p.total_s, p.peak_rss_mb, p.frames, note));
+                    }
+                    Err(e) => report.rows.push(row(tool, None, None, None, e)),
+                }
+            }
+        }
+    }
+    Ok(report)
+}
+
+impl BenchReport {
+    fn seconds(&self, file: &str, mode: &str, tool: &str) -> Option<f64> {
+        self.rows
+            .iter()
+            .find(|r| r.file == file && r.mode == mode && r.tool == tool)
+            .and_then(|r| r.seconds)
+    }
+}
+
+impl fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "eventlab frame benchmark: {} events, seed {}, {} rayon threads",
+            self.n_events, self.seed, self.threads
+        )?;
+        for (name, size) in &self.files {
+            writeln!(f, "  {name} ({:.1} MB)", *size as f64 / 1e6)?;
+        }
+        let mut groups: Vec<(String, String)> = Vec::new();
+        for r in &self.rows {
+            let g = (r.file.clone(), r.mode.clone());
+            if !groups.contains(&g) {
+                groups.push(g);
+            }
+        }
+        for (file, mode) in &groups {
+            writeln!(f, "\n[{file}, {mode}]")?;
+            writeln!(
+                f,
+                "  {:<17} {:>9} {:>12} {:>10} {:>7}  note",
+                "tool", "seconds", "x eventlab", "peak MiB", "frames"
+            )?;
+            let base = self.seconds(file, mode, "eventlab");
+            for r in self
+                .rows
+                .iter()
+                .filter(|r| &r.file == file && &r.mode == mode)
+            {
+                let secs = r
+                    .seconds
+                    .map(|s| format!("{s:.3}"))
+                    .unwrap_or_else(|| "-".into());
+                let ratio = match (r.seconds, base) {
+                    (Some(s), Some(b)) if b > 0.0 => format!("{:.2}", s / b),
+                    _ => "-".into(),
+                };
+                let rss = r
+                    .peak_rss_mib
+                    .map(|m| format!("{m:.0}"))
+                    .unwrap_or_else(|| "-".into());
+                let frames = r
+                    .frames
+                    .map(|n| n.to_string())
+                    .unwrap_or_else(|| "-".into());
+                writeln!(
+                    f,
+                    "  {:<17} {secs:>9} {ratio:>12} {rss:>10} {frames:>7}  {}",
+                    r.tool, r.note
+                )?;
+            }
+        }
+        writeln!(f, "\ngoals (x eventlab = tool time / eventlab time):")?;
+        for (file, mode) in &groups {
+            let (Some(e), floor) = (
+                self.seconds(file, mode, "eventlab"),
+                self.seconds(file, mode, "floor"),
+            ) else {
+                continue;
+            };
+            let numpy = self.seconds(file, mode, "numpy");
+            let want = if file == "plain" { 5.0 } else { 2.0 };
+            let np = numpy
+                .map(|n| {
+                    format!(
+                        "numpy/eventlab {:.1}x (goal >= {want}x: {})",
+                        n / e,
+                        if n / e >= want { "met" } else { "MISSED" }
+                    )
+                })
+                .unwrap_or_else(|| "numpy skipped".into());
+            let fl = floor
+                .map(|fl| {
+                    format!(
+                        "eventlab/floor {:.2}x (goal <= 1.3x: {})",
+                        e / fl,
+                        if e / fl <= 1.3 { "met" } else { "MISSED" }
+                    )
+                })
+                .unwrap_or_default();
+            writeln!(f, "  [{file}, {mode}] {np}; {fl}")?;
+        }
+        let peak = self
+            .rows
+            .iter()
+            .filter(|r| r.tool.starts_with("eventlab") || r.tool == "floor")
+            .filter_map(|r| r.peak_rss_mib)
+            .fold(0.0f64, f64::max);
+        writeln!(
+            f,
+            "  eventlab peak resident memory {peak:.0} MiB (goal < 256 MiB: {})",
+            if peak < 256.0 { "met" } else { "MISSED" }
+        )
+    }
+}
