@@ -16,23 +16,36 @@ pub(crate) fn read_string(loc: &Location, name: &str) -> Option<String> {
     let s = match desc {
         TypeDescriptor::VarLenUnicode => {
             if scalar {
-                attr.read_scalar::<VarLenUnicode>().ok()?.as_str().to_string()
+                attr.read_scalar::<VarLenUnicode>()
+                    .ok()?
+                    .as_str()
+                    .to_string()
             } else {
-                attr.read_raw::<VarLenUnicode>().ok()?.first()?.as_str().to_string()
+                attr.read_raw::<VarLenUnicode>()
+                    .ok()?
+                    .first()?
+                    .as_str()
+                    .to_string()
             }
         }
         TypeDescriptor::VarLenAscii => {
             if scalar {
                 attr.read_scalar::<VarLenAscii>().ok()?.as_str().to_string()
             } else {
-                attr.read_raw::<VarLenAscii>().ok()?.first()?.as_str().to_string()
+                attr.read_raw::<VarLenAscii>()
+                    .ok()?
+                    .first()?
+                    .as_str()
+                    .to_string()
             }
         }
         TypeDescriptor::FixedAscii(_) | TypeDescriptor::FixedUnicode(_) => {
             // Read the raw bytes and trim the NUL / space padding that fixed strings carry.
             let bytes = fixed_bytes(&attr)?;
             let end = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
-            String::from_utf8_lossy(&bytes[..end]).trim_end().to_string()
+            String::from_utf8_lossy(&bytes[..end])
+                .trim_end()
+                .to_string()
         }
         _ => return None,
     };
@@ -88,7 +101,9 @@ pub(crate) fn read_int_list(loc: &Location, name: &str) -> Option<Vec<i64>> {
         TypeDescriptor::Integer(_) | TypeDescriptor::Unsigned(_) => attr.read_raw::<i64>().ok(),
         TypeDescriptor::Float(_) => {
             let v = attr.read_raw::<f64>().ok()?;
-            v.iter().all(|x| x.fract() == 0.0).then(|| v.iter().map(|&x| x as i64).collect())
+            v.iter()
+                .all(|x| x.fract() == 0.0)
+                .then(|| v.iter().map(|&x| x as i64).collect())
         }
         _ => None,
     }
@@ -99,10 +114,16 @@ pub(crate) fn write_string(loc: &Location, name: &str, value: &str) -> hdf5::Res
     let v: VarLenUnicode = value
         .parse()
         .map_err(|e| hdf5::Error::Internal(format!("attribute {name}: {e}")))?;
-    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&v)
+    loc.new_attr::<VarLenUnicode>()
+        .shape(())
+        .create(name)?
+        .write_scalar(&v)
 }
 
 /// Writes a scalar integer attribute.
 pub(crate) fn write_int(loc: &Location, name: &str, value: i64) -> hdf5::Result<()> {
-    loc.new_attr::<i64>().shape(()).create(name)?.write_scalar(&value)
+    loc.new_attr::<i64>()
+        .shape(())
+        .create(name)?
+        .write_scalar(&value)
 }

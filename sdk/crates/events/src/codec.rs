@@ -79,7 +79,8 @@ pub(crate) fn deflate(src: &[u8], level: u32) -> Result<Vec<u8>, String> {
         Vec::with_capacity(src.len() / 2 + 1024),
         flate2::Compression::new(level),
     );
-    enc.write_all(src).map_err(|e| format!("deflate failed: {e}"))?;
+    enc.write_all(src)
+        .map_err(|e| format!("deflate failed: {e}"))?;
     enc.finish().map_err(|e| format!("deflate failed: {e}"))
 }
 
@@ -95,7 +96,10 @@ pub(crate) fn lzf_decompress(src: &[u8], dst: &mut [u8]) -> Result<(), String> {
             // Literal run of ctrl + 1 bytes.
             let run = ctrl + 1;
             if ip + run > src.len() {
-                return Err(format!("LZF literal at input byte {} runs past the end of the chunk", ip - 1));
+                return Err(format!(
+                    "LZF literal at input byte {} runs past the end of the chunk",
+                    ip - 1
+                ));
             }
             if op + run > dst.len() {
                 return Err(format!("LZF data decodes to more than {} bytes", dst.len()));
@@ -108,19 +112,28 @@ pub(crate) fn lzf_decompress(src: &[u8], dst: &mut [u8]) -> Result<(), String> {
             let mut len = ctrl >> 5;
             if len == 7 {
                 let Some(&ext) = src.get(ip) else {
-                    return Err(format!("LZF back reference at input byte {} is cut off", ip - 1));
+                    return Err(format!(
+                        "LZF back reference at input byte {} is cut off",
+                        ip - 1
+                    ));
                 };
                 len += ext as usize;
                 ip += 1;
             }
             let Some(&low) = src.get(ip) else {
-                return Err(format!("LZF back reference at input byte {} is cut off", ip - 1));
+                return Err(format!(
+                    "LZF back reference at input byte {} is cut off",
+                    ip - 1
+                ));
             };
             ip += 1;
             let distance = ((ctrl & 0x1f) << 8) + low as usize + 1;
             let len = len + 2;
             if distance > op {
-                return Err(format!("LZF back reference at input byte {} points before the start", ip - 2));
+                return Err(format!(
+                    "LZF back reference at input byte {} points before the start",
+                    ip - 2
+                ));
             }
             if op + len > dst.len() {
                 return Err(format!("LZF data decodes to more than {} bytes", dst.len()));
@@ -138,7 +151,10 @@ pub(crate) fn lzf_decompress(src: &[u8], dst: &mut [u8]) -> Result<(), String> {
         }
     }
     if op != dst.len() {
-        return Err(format!("LZF data decodes to {op} bytes, expected {}", dst.len()));
+        return Err(format!(
+            "LZF data decodes to {op} bytes, expected {}",
+            dst.len()
+        ));
     }
     Ok(())
 }
@@ -162,7 +178,9 @@ mod tests {
 
     #[test]
     fn deflate_round_trips_and_rejects_garbage() {
-        let src: Vec<u8> = (0..100_000u32).flat_map(|i| (i / 7).to_le_bytes()).collect();
+        let src: Vec<u8> = (0..100_000u32)
+            .flat_map(|i| (i / 7).to_le_bytes())
+            .collect();
         let z = deflate(&src, 4).unwrap();
         assert!(z.len() < src.len() / 4);
         let mut out = vec![0u8; src.len()];

@@ -150,7 +150,11 @@ impl Column {
             });
         }
         let ds = file.dataset(name).map_err(|e| {
-            classify_message(path, &crate::error::flatten(&e), &format!("cannot open dataset {name}"))
+            classify_message(
+                path,
+                &crate::error::flatten(&e),
+                &format!("cannot open dataset {name}"),
+            )
         })?;
         let unsupported = |found: String| EventsError::UnsupportedColumn {
             path: path.to_path_buf(),
@@ -160,7 +164,9 @@ impl Column {
         };
         let shape = ds.shape();
         if shape.len() != 1 {
-            return Err(unsupported(format!("shape {shape:?} (a 1-D dataset is needed)")));
+            return Err(unsupported(format!(
+                "shape {shape:?} (a 1-D dataset is needed)"
+            )));
         }
         let desc = ds
             .dtype()

@@ -52,7 +52,8 @@ macro_rules! int_to_time {
         let mut out = Vec::with_capacity($v.len());
         for (i, &raw) in $v.iter().enumerate() {
             let wide = i128::from(raw) + i128::from($offset);
-            let t = i64::try_from(wide).map_err(|_| $ctx.bad(i, raw, "timestamp does not fit in int64"))?;
+            let t = i64::try_from(wide)
+                .map_err(|_| $ctx.bad(i, raw, "timestamp does not fit in int64"))?;
             out.push(t);
         }
         out
@@ -74,7 +75,11 @@ macro_rules! float_to_time {
 }
 
 /// Converts stored timestamps to output ticks.
-pub(crate) fn to_time(data: ColumnData, scale: TimeScale, ctx: &Ctx<'_>) -> Result<Vec<i64>, EventsError> {
+pub(crate) fn to_time(
+    data: ColumnData,
+    scale: TimeScale,
+    ctx: &Ctx<'_>,
+) -> Result<Vec<i64>, EventsError> {
     match scale {
         TimeScale::Integer { offset } => Ok(match data {
             ColumnData::I64(v) if offset == 0 => v,
@@ -87,7 +92,11 @@ pub(crate) fn to_time(data: ColumnData, scale: TimeScale, ctx: &Ctx<'_>) -> Resu
             ColumnData::I8(v) => int_to_time!(v, ctx, offset),
             ColumnData::U8(v) => int_to_time!(v, ctx, offset),
             ColumnData::F32(_) | ColumnData::F64(_) | ColumnData::Bool(_) => {
-                return Err(ctx.bad(0, "?", "internal: integer time scale on a non-integer column"))
+                return Err(ctx.bad(
+                    0,
+                    "?",
+                    "internal: integer time scale on a non-integer column",
+                ))
             }
         }),
         TimeScale::Float { factor, offset } => Ok(match data {
@@ -137,7 +146,9 @@ pub(crate) fn to_coord(data: ColumnData, ctx: &Ctx<'_>) -> Result<Vec<u16>, Even
         ColumnData::U64(v) => int_to_coord!(v, ctx),
         ColumnData::F32(v) => float_to_coord!(v, ctx),
         ColumnData::F64(v) => float_to_coord!(v, ctx),
-        ColumnData::Bool(_) => return Err(ctx.bad(0, "bool", "a boolean dataset cannot hold coordinates")),
+        ColumnData::Bool(_) => {
+            return Err(ctx.bad(0, "bool", "a boolean dataset cannot hold coordinates"))
+        }
     })
 }
 
@@ -145,7 +156,10 @@ macro_rules! int_to_polarity {
     ($v:expr, $ctx:expr, $enc:expr) => {{
         let mut out = Vec::with_capacity($v.len());
         for (i, &raw) in $v.iter().enumerate() {
-            out.push(polarity_of(i128::from(raw), $enc).ok_or_else(|| polarity_error($ctx, i, raw, $enc))?);
+            out.push(
+                polarity_of(i128::from(raw), $enc)
+                    .ok_or_else(|| polarity_error($ctx, i, raw, $enc))?,
+            );
         }
         out
     }};
@@ -156,7 +170,11 @@ macro_rules! float_to_polarity {
         let mut out = Vec::with_capacity($v.len());
         for (i, &raw) in $v.iter().enumerate() {
             let f = f64::from(raw);
-            let p = if f.fract() == 0.0 && f.abs() <= 1.0 { polarity_of(f as i128, $enc) } else { None };
+            let p = if f.fract() == 0.0 && f.abs() <= 1.0 {
+                polarity_of(f as i128, $enc)
+            } else {
+                None
+            };
             out.push(p.ok_or_else(|| polarity_error($ctx, i, raw, $enc))?);
         }
         out
@@ -173,7 +191,12 @@ fn polarity_of(v: i128, enc: PolarityEncoding) -> Option<u8> {
     }
 }
 
-fn polarity_error(ctx: &Ctx<'_>, i: usize, raw: impl std::fmt::Display, enc: PolarityEncoding) -> EventsError {
+fn polarity_error(
+    ctx: &Ctx<'_>,
+    i: usize,
+    raw: impl std::fmt::Display,
+    enc: PolarityEncoding,
+) -> EventsError {
     let expected = match enc {
         PolarityEncoding::ZeroOne | PolarityEncoding::Bool => {
             "polarity must be 0 (OFF) or 1 (ON) in the declared encoding; if the file uses -1/+1, declare polarity: minus_one_plus_one"
@@ -186,11 +209,13 @@ fn polarity_error(ctx: &Ctx<'_>, i: usize, raw: impl std::fmt::Display, enc: Pol
 }
 
 /// Converts stored polarities to 0/1.
-pub(crate) fn to_polarity(data: ColumnData, enc: PolarityEncoding, ctx: &Ctx<'_>) -> Result<Vec<u8>, EventsError> {
+pub(crate) fn to_polarity(
+    data: ColumnData,
+    enc: PolarityEncoding,
+    ctx: &Ctx<'_>,
+) -> Result<Vec<u8>, EventsError> {
     Ok(match data {
-        ColumnData::U8(v) | ColumnData::Bool(v)
-            if enc != PolarityEncoding::MinusOnePlusOne =>
-        {
+        ColumnData::U8(v) | ColumnData::Bool(v) if enc != PolarityEncoding::MinusOnePlusOne => {
             if let Some(i) = v.iter().position(|&b| b > 1) {
                 return Err(polarity_error(ctx, i, v[i], enc));
             }
@@ -214,24 +239,56 @@ mod tests {
     use super::*;
 
     fn ctx() -> Ctx<'static> {
-        Ctx { path: Path::new("f.h5"), dataset: "/events/x", base: 100 }
+        Ctx {
+            path: Path::new("f.h5"),
+            dataset: "/events/x",
+            base: 100,
+        }
     }
 
     #[test]
     fn times_convert_with_offset_and_scale() {
-        let t = to_time(ColumnData::U64(vec![1, 2]), TimeScale::Integer { offset: 10 }, &ctx()).unwrap();
+        let t = to_time(
+            ColumnData::U64(vec![1, 2]),
+            TimeScale::Integer { offset: 10 },
+            &ctx(),
+        )
+        .unwrap();
         assert_eq!(t, vec![11, 12]);
-        let t = to_time(ColumnData::F64(vec![0.5, 1.0000005]), TimeScale::Float { factor: 1e6, offset: 3 }, &ctx())
-            .unwrap();
+        let t = to_time(
+            ColumnData::F64(vec![0.5, 1.0000005]),
+            TimeScale::Float {
+                factor: 1e6,
+                offset: 3,
+            },
+            &ctx(),
+        )
+        .unwrap();
         assert_eq!(t, vec![500_003, 1_000_004]);
-        let e = to_time(ColumnData::U64(vec![0, u64::MAX]), TimeScale::Integer { offset: 0 }, &ctx()).unwrap_err();
+        let e = to_time(
+            ColumnData::U64(vec![0, u64::MAX]),
+            TimeScale::Integer { offset: 0 },
+            &ctx(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("[101]"), "{e}");
-        assert!(to_time(ColumnData::F64(vec![f64::NAN]), TimeScale::Float { factor: 1.0, offset: 0 }, &ctx()).is_err());
+        assert!(to_time(
+            ColumnData::F64(vec![f64::NAN]),
+            TimeScale::Float {
+                factor: 1.0,
+                offset: 0
+            },
+            &ctx()
+        )
+        .is_err());
     }
 
     #[test]
     fn coordinates_reject_negative_and_fractional() {
-        assert_eq!(to_coord(ColumnData::I16(vec![0, 345]), &ctx()).unwrap(), vec![0, 345]);
+        assert_eq!(
+            to_coord(ColumnData::I16(vec![0, 345]), &ctx()).unwrap(),
+            vec![0, 345]
+        );
         let e = to_coord(ColumnData::I16(vec![3, -1]), &ctx()).unwrap_err();
         assert!(e.to_string().contains("/events/x[101] = -1"), "{e}");
         assert!(to_coord(ColumnData::F32(vec![1.5]), &ctx()).is_err());
@@ -240,12 +297,24 @@ mod tests {
     #[test]
     fn polarity_encodings() {
         let enc = PolarityEncoding::MinusOnePlusOne;
-        assert_eq!(to_polarity(ColumnData::I8(vec![-1, 1, 1]), enc, &ctx()).unwrap(), vec![0, 1, 1]);
+        assert_eq!(
+            to_polarity(ColumnData::I8(vec![-1, 1, 1]), enc, &ctx()).unwrap(),
+            vec![0, 1, 1]
+        );
         assert!(to_polarity(ColumnData::I8(vec![0]), enc, &ctx()).is_err());
-        assert_eq!(to_polarity(ColumnData::F32(vec![-1.0, 1.0]), enc, &ctx()).unwrap(), vec![0, 1]);
-        let e = to_polarity(ColumnData::U8(vec![0, 1, 2]), PolarityEncoding::ZeroOne, &ctx()).unwrap_err();
+        assert_eq!(
+            to_polarity(ColumnData::F32(vec![-1.0, 1.0]), enc, &ctx()).unwrap(),
+            vec![0, 1]
+        );
+        let e = to_polarity(
+            ColumnData::U8(vec![0, 1, 2]),
+            PolarityEncoding::ZeroOne,
+            &ctx(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("[102] = 2"), "{e}");
-        let e = to_polarity(ColumnData::I8(vec![-1]), PolarityEncoding::ZeroOne, &ctx()).unwrap_err();
+        let e =
+            to_polarity(ColumnData::I8(vec![-1]), PolarityEncoding::ZeroOne, &ctx()).unwrap_err();
         assert!(e.to_string().contains("minus_one_plus_one"), "{e}");
     }
 }

@@ -16,7 +16,10 @@ use std::path::Path;
 /// Picks the known layout that matches `file`.
 pub(crate) fn detect(file: &hdf5::File, path: &Path) -> Result<LayoutMapping, EventsError> {
     if !file.link_exists(EVENTS_GROUP) {
-        let found = file.member_names().map(|m| m.join(", ")).unwrap_or_default();
+        let found = file
+            .member_names()
+            .map(|m| m.join(", "))
+            .unwrap_or_default();
         return Err(EventsError::UnknownLayout {
             path: path.to_path_buf(),
             found: format!("no /events group; the root holds [{found}]"),
@@ -24,7 +27,10 @@ pub(crate) fn detect(file: &hdf5::File, path: &Path) -> Result<LayoutMapping, Ev
     }
     let group = file
         .group(EVENTS_GROUP)
-        .map_err(|e| EventsError::UnknownLayout { path: path.to_path_buf(), found: format!("/events is not a group ({})", crate::error::flatten(&e)) })?;
+        .map_err(|e| EventsError::UnknownLayout {
+            path: path.to_path_buf(),
+            found: format!("/events is not a group ({})", crate::error::flatten(&e)),
+        })?;
     let members = group.member_names().unwrap_or_default();
     let has = |names: &[&str]| names.iter().all(|n| members.iter().any(|m| m == n));
     if has(&["x_coordinates", "y_coordinates", "timestamps", "polarities"]) {
@@ -48,7 +54,8 @@ pub(crate) fn detect(file: &hdf5::File, path: &Path) -> Result<LayoutMapping, Ev
             }
             return Ok(m);
         }
-        let by_bag_formatter = attrs::read_string(file, "formatter").is_some_and(|f| f == "BagEventFormatter")
+        let by_bag_formatter = attrs::read_string(file, "formatter")
+            .is_some_and(|f| f == "BagEventFormatter")
             || group.attr("message_type").is_ok();
         if by_bag_formatter {
             return Ok(LayoutMapping::eventlab_v0());
@@ -89,10 +96,21 @@ pub(crate) struct Resolved {
 
 /// Attribute names that state a unit, looked up on the `t` dataset, then the group, then
 /// the root.
-const UNIT_ATTRS: &[&str] = &["time_unit", "units", "unit", "timestamp_unit", "t_unit", "time_units"];
+const UNIT_ATTRS: &[&str] = &[
+    "time_unit",
+    "units",
+    "unit",
+    "timestamp_unit",
+    "t_unit",
+    "time_units",
+];
 
 /// The unit the file itself states, with where it states it.
-fn unit_in_file(file: &hdf5::File, mapping: &LayoutMapping, path: &Path) -> Result<Option<(TimeUnit, String)>, EventsError> {
+fn unit_in_file(
+    file: &hdf5::File,
+    mapping: &LayoutMapping,
+    path: &Path,
+) -> Result<Option<(TimeUnit, String)>, EventsError> {
     let t_name = mapping.resolve(&mapping.t);
     let ds = file.dataset(&t_name).ok();
     let group = file.group(&mapping.group).ok();
@@ -113,17 +131,26 @@ fn unit_in_file(file: &hdf5::File, mapping: &LayoutMapping, path: &Path) -> Resu
                 let attribute = format!("{where_}@{name}");
                 return match text.parse::<TimeUnit>() {
                     Ok(u) => Ok(Some((u, attribute))),
-                    Err(_) => Err(EventsError::UnknownUnit { path: path.to_path_buf(), attribute, given: text }),
+                    Err(_) => Err(EventsError::UnknownUnit {
+                        path: path.to_path_buf(),
+                        attribute,
+                        given: text,
+                    }),
                 };
             }
         }
     }
     // eventcv-core writes the tick length in milliseconds.
     if let Some(scale) = attrs::read_float(file, "timestamp_scale_ms") {
-        let unit = [(1e-6, TimeUnit::Ns), (1e-3, TimeUnit::Us), (1.0, TimeUnit::Ms), (1e3, TimeUnit::S)]
-            .iter()
-            .find(|(s, _)| ((scale - s) / s).abs() < 1e-9)
-            .map(|(_, u)| *u);
+        let unit = [
+            (1e-6, TimeUnit::Ns),
+            (1e-3, TimeUnit::Us),
+            (1.0, TimeUnit::Ms),
+            (1e3, TimeUnit::S),
+        ]
+        .iter()
+        .find(|(s, _)| ((scale - s) / s).abs() < 1e-9)
+        .map(|(_, u)| *u);
         return match unit {
             Some(u) => Ok(Some((u, "/@timestamp_scale_ms".to_string()))),
             None => Err(EventsError::UnknownUnit {
@@ -137,7 +164,11 @@ fn unit_in_file(file: &hdf5::File, mapping: &LayoutMapping, path: &Path) -> Resu
 }
 
 /// Resolves unit, sensor and provenance for `mapping` on `file`.
-pub(crate) fn resolve(file: &hdf5::File, mapping: &LayoutMapping, path: &Path) -> Result<Resolved, EventsError> {
+pub(crate) fn resolve(
+    file: &hdf5::File,
+    mapping: &LayoutMapping,
+    path: &Path,
+) -> Result<Resolved, EventsError> {
     let in_file = unit_in_file(file, mapping, path)?;
     let stored_unit = match (mapping.time_unit, in_file) {
         (Some(declared), Some((found, attribute))) if declared != found => {
@@ -151,12 +182,22 @@ pub(crate) fn resolve(file: &hdf5::File, mapping: &LayoutMapping, path: &Path) -
         (Some(declared), _) => declared,
         (None, Some((found, _))) => found,
         (None, None) => {
-            return Err(EventsError::NoTimeUnit { path: path.to_path_buf(), dataset: mapping.resolve(&mapping.t) })
+            return Err(EventsError::NoTimeUnit {
+                path: path.to_path_buf(),
+                dataset: mapping.resolve(&mapping.t),
+            })
         }
     };
     let group = file.group(&mapping.group).ok();
-    let sensor = mapping.sensor.or_else(|| sensor_in_file(file, group.as_ref()));
-    let text = |name: &str| group.as_ref().and_then(|g| attrs::read_string(g, name)).unwrap_or_default();
+    let sensor = mapping
+        .sensor
+        .or_else(|| sensor_in_file(file, group.as_ref()));
+    let text = |name: &str| {
+        group
+            .as_ref()
+            .and_then(|g| attrs::read_string(g, name))
+            .unwrap_or_default()
+    };
     Ok(Resolved {
         stored_unit,
         sensor,
@@ -168,14 +209,23 @@ pub(crate) fn resolve(file: &hdf5::File, mapping: &LayoutMapping, path: &Path) -
 
 fn sensor_in_file(file: &hdf5::File, group: Option<&hdf5::Group>) -> Option<SensorSize> {
     let size = |w: i64, h: i64| -> Option<SensorSize> {
-        Some(SensorSize::new(u16::try_from(w).ok().filter(|&v| v > 0)?, u16::try_from(h).ok().filter(|&v| v > 0)?))
+        Some(SensorSize::new(
+            u16::try_from(w).ok().filter(|&v| v > 0)?,
+            u16::try_from(h).ok().filter(|&v| v > 0)?,
+        ))
     };
     if let Some(g) = group {
-        if let (Some(w), Some(h)) = (attrs::read_int(g, attr::WIDTH), attrs::read_int(g, attr::HEIGHT)) {
+        if let (Some(w), Some(h)) = (
+            attrs::read_int(g, attr::WIDTH),
+            attrs::read_int(g, attr::HEIGHT),
+        ) {
             return size(w, h);
         }
     }
-    if let (Some(w), Some(h)) = (attrs::read_int(file, attr::WIDTH), attrs::read_int(file, attr::HEIGHT)) {
+    if let (Some(w), Some(h)) = (
+        attrs::read_int(file, attr::WIDTH),
+        attrs::read_int(file, attr::HEIGHT),
+    ) {
         return size(w, h);
     }
     // e2vid's hdf5_packager: sensor_resolution = [height, width].
@@ -197,23 +247,45 @@ pub(crate) enum Offset {
 }
 
 /// Reads the scalar time-offset dataset `name`.
-pub(crate) fn read_offset(file: &hdf5::File, name: &str, path: &Path) -> Result<Offset, EventsError> {
+pub(crate) fn read_offset(
+    file: &hdf5::File,
+    name: &str,
+    path: &Path,
+) -> Result<Offset, EventsError> {
     if !link_exists(file, name) {
-        return Err(EventsError::MissingDataset { path: path.to_path_buf(), dataset: name.to_string(), role: "time offset".to_string() });
+        return Err(EventsError::MissingDataset {
+            path: path.to_path_buf(),
+            dataset: name.to_string(),
+            role: "time offset".to_string(),
+        });
     }
-    let ds = file.dataset(name).map_err(|e| EventsError::hdf5(path, format!("cannot open {name}"), &e))?;
-    let desc = ds.dtype().and_then(|t| t.to_descriptor()).map_err(|e| EventsError::hdf5(path, format!("cannot read the type of {name}"), &e))?;
-    let bad = |found: String| EventsError::UnsupportedColumn { path: path.to_path_buf(), dataset: name.to_string(), role: "time offset".to_string(), found };
+    let ds = file
+        .dataset(name)
+        .map_err(|e| EventsError::hdf5(path, format!("cannot open {name}"), &e))?;
+    let desc = ds
+        .dtype()
+        .and_then(|t| t.to_descriptor())
+        .map_err(|e| EventsError::hdf5(path, format!("cannot read the type of {name}"), &e))?;
+    let bad = |found: String| EventsError::UnsupportedColumn {
+        path: path.to_path_buf(),
+        dataset: name.to_string(),
+        role: "time offset".to_string(),
+        found,
+    };
     if ds.size() != 1 {
         return Err(bad(format!("{} values (one number is needed)", ds.size())));
     }
     match desc {
         TypeDescriptor::Integer(_) | TypeDescriptor::Unsigned(_) => {
-            let v: Vec<i64> = ds.read_raw().map_err(|e| EventsError::hdf5(path, format!("cannot read {name}"), &e))?;
+            let v: Vec<i64> = ds
+                .read_raw()
+                .map_err(|e| EventsError::hdf5(path, format!("cannot read {name}"), &e))?;
             Ok(Offset::Int(v[0]))
         }
         TypeDescriptor::Float(_) => {
-            let v: Vec<f64> = ds.read_raw().map_err(|e| EventsError::hdf5(path, format!("cannot read {name}"), &e))?;
+            let v: Vec<f64> = ds
+                .read_raw()
+                .map_err(|e| EventsError::hdf5(path, format!("cannot read {name}"), &e))?;
             Ok(Offset::Float(v[0]))
         }
         other => Err(bad(format!("type {other}"))),

@@ -31,8 +31,8 @@ pub enum EventsError {
     #[error(
         "{path}: written in a newer HDF5 file-format version than the installed libhdf5 {lib_version} can read \
          (typical of h5py files created with libver='latest'): {detail}. \
-         Fix: rewrite it with default settings, e.g. `h5repack -f NONE` or h5py without libver='latest', \
-         or build eventlab against a newer libhdf5"
+         Fix: rewrite it in the HDF5 1.10 format (`h5repack --high=2 in.h5 out.h5` with the tools of HDF5 >= 1.12, \
+         or copy it in h5py opening the new file with libver=('earliest', 'v110'))"
     )]
     NewerFormat {
         /// The file.
@@ -250,17 +250,27 @@ pub enum EventsError {
 impl EventsError {
     /// An [`EventsError::Io`] for `path`.
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
-        Self::Io { path: path.to_path_buf(), source }
+        Self::Io {
+            path: path.to_path_buf(),
+            source,
+        }
     }
 
     /// An [`EventsError::Hdf5`] for `path`, flattening HDF5's error stack.
     pub(crate) fn hdf5(path: &Path, context: impl Into<String>, err: &hdf5::Error) -> Self {
-        Self::Hdf5 { path: path.to_path_buf(), context: context.into(), detail: flatten(err) }
+        Self::Hdf5 {
+            path: path.to_path_buf(),
+            context: context.into(),
+            detail: flatten(err),
+        }
     }
 
     /// An [`EventsError::InvalidInput`].
     pub(crate) fn invalid(path: &Path, problem: impl Into<String>) -> Self {
-        Self::InvalidInput { path: path.to_path_buf(), problem: problem.into() }
+        Self::InvalidInput {
+            path: path.to_path_buf(),
+            problem: problem.into(),
+        }
     }
 }
 

@@ -31,7 +31,11 @@ pub(crate) fn filter_name(id: i32) -> &'static str {
 }
 
 /// Fails with [`EventsError::MissingFilter`] if `ds` needs a filter libhdf5 lacks.
-pub(crate) fn check_available(ds: &hdf5::Dataset, path: &Path, name: &str) -> Result<(), EventsError> {
+pub(crate) fn check_available(
+    ds: &hdf5::Dataset,
+    path: &Path,
+    name: &str,
+) -> Result<(), EventsError> {
     for f in ds.filters() {
         let id = match f {
             Filter::User(id, _) => id,

@@ -64,13 +64,18 @@ pub fn info(path: &Path) -> Result<EventFileInfo, EventsError> {
 }
 
 /// Describes the event file at `path`, read with `mapping` (`None`: detect).
-pub fn info_with(path: &Path, mapping: Option<&LayoutMapping>) -> Result<EventFileInfo, EventsError> {
+pub fn info_with(
+    path: &Path,
+    mapping: Option<&LayoutMapping>,
+) -> Result<EventFileInfo, EventsError> {
     let mut reader = EventReader::open_for_info(path, mapping)?;
     summarize(path, &mut reader)
 }
 
 fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, EventsError> {
-    let file_bytes = std::fs::metadata(path).map_err(|e| EventsError::io(path, e))?.len();
+    let file_bytes = std::fs::metadata(path)
+        .map_err(|e| EventsError::io(path, e))?
+        .len();
     let (mut n_on, mut n) = (0u64, 0u64);
     let (mut t_min, mut t_max) = (i64::MAX, i64::MIN);
     let (mut x_max, mut y_max) = (0u16, 0u16);
@@ -101,7 +106,11 @@ fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, Eve
         Some((a, b)) => (Some(a), Some(b)),
         None => (None, None),
     };
-    let span_s = if n > 0 { unit.to_seconds(t_max - t_min) } else { 0.0 };
+    let span_s = if n > 0 {
+        unit.to_seconds(t_max - t_min)
+    } else {
+        0.0
+    };
     let meta = reader.meta().clone();
     Ok(EventFileInfo {
         path: path.to_path_buf(),
@@ -118,7 +127,8 @@ fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, Eve
         span_s,
         rate_ev_per_s: if span_s > 0.0 { n as f64 / span_s } else { 0.0 },
         sensor: reader.sensor(),
-        observed_extent: (n > 0).then(|| SensorSize::new(x_max.saturating_add(1), y_max.saturating_add(1))),
+        observed_extent: (n > 0)
+            .then(|| SensorSize::new(x_max.saturating_add(1), y_max.saturating_add(1))),
         n_on,
         n_off: n - n_on,
         backwards_steps: backwards,
@@ -129,18 +139,35 @@ fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, Eve
 
 impl fmt::Display for EventFileInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let or_unknown = |s: &str| if s.is_empty() { "unknown".to_string() } else { s.to_string() };
-        writeln!(f, "file:        {} ({:.1} MB)", self.path.display(), self.file_bytes as f64 / 1e6)?;
+        let or_unknown = |s: &str| {
+            if s.is_empty() {
+                "unknown".to_string()
+            } else {
+                s.to_string()
+            }
+        };
+        writeln!(
+            f,
+            "file:        {} ({:.1} MB)",
+            self.path.display(),
+            self.file_bytes as f64 / 1e6
+        )?;
         writeln!(
             f,
             "layout:      {} (compression {}{})",
             self.layout,
             self.compression,
-            self.chunk_events.map(|c| format!(", {c} events per chunk")).unwrap_or_default()
+            self.chunk_events
+                .map(|c| format!(", {c} events per chunk"))
+                .unwrap_or_default()
         )?;
         writeln!(f, "events:      {}", self.n_events)?;
         match (self.t_min, self.t_max) {
-            (Some(a), Some(b)) => writeln!(f, "time:        {a} .. {b} {} ({:.6} s)", self.time_unit, self.span_s)?,
+            (Some(a), Some(b)) => writeln!(
+                f,
+                "time:        {a} .. {b} {} ({:.6} s)",
+                self.time_unit, self.span_s
+            )?,
             _ => writeln!(f, "time:        (no events), unit {}", self.time_unit)?,
         }
         writeln!(f, "rate:        {:.0} events/s", self.rate_ev_per_s)?;
@@ -150,7 +177,13 @@ impl fmt::Display for EventFileInfo {
             (None, None) => "not stated".to_string(),
         };
         writeln!(f, "sensor:      {sensor}")?;
-        let pct = |k: u64| if self.n_events > 0 { 100.0 * k as f64 / self.n_events as f64 } else { 0.0 };
+        let pct = |k: u64| {
+            if self.n_events > 0 {
+                100.0 * k as f64 / self.n_events as f64
+            } else {
+                0.0
+            }
+        };
         writeln!(
             f,
             "polarity:    {} ON ({:.1}%), {} OFF ({:.1}%)",

@@ -119,8 +119,13 @@ impl LayoutMapping {
     /// timestamps, polarities}`, `timestamps` u64 TAI nanoseconds, `polarities` u8 0/1,
     /// sensor size in `/events` attributes `width`/`height`.
     pub fn nsavp() -> Self {
-        let mut m =
-            Self::in_events("nsavp", "timestamps", "x_coordinates", "y_coordinates", "polarities");
+        let mut m = Self::in_events(
+            "nsavp",
+            "timestamps",
+            "x_coordinates",
+            "y_coordinates",
+            "polarities",
+        );
         m.time_unit = Some(TimeUnit::Ns);
         m
     }

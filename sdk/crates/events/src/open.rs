@@ -24,15 +24,19 @@ fn check_signature(path: &Path) -> Result<(), EventsError> {
     let len = f.metadata().map_err(|e| EventsError::io(path, e))?.len();
     let mut offset = 0u64;
     while offset + 8 <= len {
-        f.seek(SeekFrom::Start(offset)).map_err(|e| EventsError::io(path, e))?;
+        f.seek(SeekFrom::Start(offset))
+            .map_err(|e| EventsError::io(path, e))?;
         let mut buf = [0u8; 8];
-        f.read_exact(&mut buf).map_err(|e| EventsError::io(path, e))?;
+        f.read_exact(&mut buf)
+            .map_err(|e| EventsError::io(path, e))?;
         if buf == SIGNATURE {
             return Ok(());
         }
         offset = if offset == 0 { 512 } else { offset * 2 };
     }
-    Err(EventsError::NotHdf5 { path: path.to_path_buf() })
+    Err(EventsError::NotHdf5 {
+        path: path.to_path_buf(),
+    })
 }
 
 /// The linked libhdf5 version as `major.minor.release`.
@@ -66,9 +70,16 @@ pub(crate) fn classify_message(path: &Path, detail: &str, context: &str) -> Even
         || lower.contains("address of object past end of allocation")
         || lower.contains("eoa")
     {
-        return EventsError::Truncated { path: path.to_path_buf(), detail: detail.to_string() };
+        return EventsError::Truncated {
+            path: path.to_path_buf(),
+            detail: detail.to_string(),
+        };
     }
-    EventsError::Hdf5 { path: path.to_path_buf(), context: context.to_string(), detail: detail.to_string() }
+    EventsError::Hdf5 {
+        path: path.to_path_buf(),
+        context: context.to_string(),
+        detail: detail.to_string(),
+    }
 }
 
 #[cfg(test)]

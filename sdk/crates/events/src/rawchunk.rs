@@ -75,7 +75,11 @@ impl ChunkPlan {
                 | [Codec::Shuffle, Codec::Deflate]
                 | [Codec::Shuffle, Codec::Lzf]
         );
-        supported.then(|| Self { chunk_len: chunk[0] as u64, elem_size: storage.size(), codecs })
+        supported.then(|| Self {
+            chunk_len: chunk[0] as u64,
+            elem_size: storage.size(),
+            codecs,
+        })
     }
 
     fn chunk_bytes(&self) -> usize {
@@ -97,6 +101,9 @@ struct RawChunk {
     /// Byte address in the file, for messages.
     addr: u64,
 }
+
+/// A decoded chunk to keep in a column's cache: (column, chunk index, bytes).
+type Kept = (usize, u64, Arc<Vec<u8>>);
 
 enum Source {
     Raw(RawChunk),
@@ -144,7 +151,11 @@ fn read_raw(ds: &hdf5::Dataset, offset: u64) -> hdf5::Result<Option<RawChunk>> {
             &mut filters,
             bytes.as_mut_ptr().cast(),
         ))?;
-        Ok(Some(RawChunk { bytes, mask: filters, addr: addr as u64 }))
+        Ok(Some(RawChunk {
+            bytes,
+            mask: filters,
+            addr: addr as u64,
+        }))
     })
 }
 
@@ -160,7 +171,11 @@ fn decode_chunk(plan: &ChunkPlan, raw: &RawChunk, out: &mut [u8]) -> Result<(), 
         .collect();
     if active.is_empty() {
         if raw.bytes.len() != out.len() {
-            return Err(format!("stored {} bytes, expected {}", raw.bytes.len(), out.len()));
+            return Err(format!(
+                "stored {} bytes, expected {}",
+                raw.bytes.len(),
+                out.len()
+            ));
         }
         out.copy_from_slice(&raw.bytes);
         return Ok(());
@@ -171,7 +186,11 @@ fn decode_chunk(plan: &ChunkPlan, raw: &RawChunk, out: &mut [u8]) -> Result<(), 
             Codec::Lzf => codec::lzf_decompress(src, dst),
             Codec::Shuffle => {
                 if src.len() != dst.len() {
-                    return Err(format!("shuffled data has {} bytes, expected {}", src.len(), dst.len()));
+                    return Err(format!(
+                        "shuffled data has {} bytes, expected {}",
+                        src.len(),
+                        dst.len()
+                    ));
                 }
                 codec::unshuffle(src, dst, plan.elem_size);
                 Ok(())
@@ -195,11 +214,12 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-fn run_task(path: &Path, task: Task<'_>) -> Result<Option<(usize, u64, Arc<Vec<u8>>)>, EventsError> {
+fn run_task(path: &Path, task: Task<'_>) -> Result<Option<Kept>, EventsError> {
     let chunk_bytes = task.plan.chunk_bytes();
     match task.source {
         Source::Cached(buf) => {
-            task.dest.copy_from_slice(&buf[task.skip..task.skip + task.dest.len()]);
+            task.dest
+                .copy_from_slice(&buf[task.skip..task.skip + task.dest.len()]);
             Ok(None)
         }
         Source::Raw(raw) => {
@@ -216,8 +236,11 @@ fn run_task(path: &Path, task: Task<'_>) -> Result<Option<(usize, u64, Arc<Vec<u
             }
             let mut whole = vec![0u8; chunk_bytes];
             decode_chunk(task.plan, &raw, &mut whole).map_err(corrupt)?;
-            task.dest.copy_from_slice(&whole[task.skip..task.skip + task.dest.len()]);
-            Ok(task.keep.then(|| (task.column, task.chunk, Arc::new(whole))))
+            task.dest
+                .copy_from_slice(&whole[task.skip..task.skip + task.dest.len()]);
+            Ok(task
+                .keep
+                .then(|| (task.column, task.chunk, Arc::new(whole))))
         }
     }
 }
@@ -231,7 +254,10 @@ pub(crate) fn read_columns(
 ) -> Result<Vec<ColumnData>, EventsError> {
     let n = (range.end - range.start) as usize;
     if n == 0 {
-        return Ok(cols.iter().map(|c| ColumnData::zeroed(c.storage, 0)).collect());
+        return Ok(cols
+            .iter()
+            .map(|c| ColumnData::zeroed(c.storage, 0))
+            .collect());
     }
     let mut datas: Vec<ColumnData> = Vec::with_capacity(cols.len());
     let mut fast: Vec<bool> = Vec::with_capacity(cols.len());
@@ -252,7 +278,9 @@ pub(crate) fn read_columns(
             continue;
         }
         let col: &Column = cols[ci];
-        let Some(plan) = col.plan.as_ref() else { continue };
+        let Some(plan) = col.plan.as_ref() else {
+            continue;
+        };
         let es = plan.elem_size;
         let l = plan.chunk_len;
         let first = range.start / l;
@@ -275,11 +303,13 @@ pub(crate) fn read_columns(
                         unallocated = true;
                         break;
                     }
-                    Err(e) => return Err(crate::open::classify_message(
-                        path,
-                        &crate::error::flatten(&e),
-                        &format!("cannot read chunk {c} of {}", col.name),
-                    )),
+                    Err(e) => {
+                        return Err(crate::open::classify_message(
+                            path,
+                            &crate::error::flatten(&e),
+                            &format!("cannot read chunk {c} of {}", col.name),
+                        ))
+                    }
                 },
             };
             column_tasks.push(Task {
@@ -300,8 +330,10 @@ pub(crate) fn read_columns(
         }
     }
     // Phase 2 (no lock): decode everything at once on the rayon pool.
-    let kept: Vec<Option<(usize, u64, Arc<Vec<u8>>)>> =
-        tasks.into_par_iter().map(|t| run_task(path, t)).collect::<Result<_, _>>()?;
+    let kept: Vec<Option<Kept>> = tasks
+        .into_par_iter()
+        .map(|t| run_task(path, t))
+        .collect::<Result<_, _>>()?;
     for (ci, chunk, buf) in kept.into_iter().flatten() {
         cols[ci].cache.entry = Some((chunk, buf));
     }
@@ -309,4 +341,108 @@ pub(crate) fn read_columns(
         datas[ci] = cols[ci].read_hyperslab(path, range.clone())?;
     }
     Ok(datas)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Writes `data` as dataset `name` with the given filters through libhdf5.
+    fn dataset_with(file: &hdf5::File, name: &str, data: &[u64], chunk: usize, filters: &str) {
+        let b = file.new_dataset_builder().chunk(chunk);
+        let b = match filters {
+            "lzf" => b.lzf(),
+            "shuffle+lzf" => b.shuffle().lzf(),
+            "deflate" => b.deflate(6),
+            "shuffle+deflate" => b.shuffle().deflate(6),
+            "shuffle" => b.shuffle(),
+            "fletcher32" => b.fletcher32(),
+            _ => b,
+        };
+        b.with_data(data).create(name).unwrap();
+    }
+
+    #[test]
+    fn raw_chunk_decoding_equals_libhdf5_for_every_supported_pipeline() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("pipes.h5");
+        let file = hdf5::File::create(&path).unwrap();
+        // Compressible but not trivial: slowly growing timestamps with noise.
+        let data: Vec<u64> = (0..10_007u64)
+            .map(|i| 1_600_000_000_000 + i * 37 + (i * i) % 11)
+            .collect();
+        let pipelines = [
+            "none",
+            "lzf",
+            "shuffle+lzf",
+            "deflate",
+            "shuffle+deflate",
+            "shuffle",
+            "fletcher32",
+        ];
+        for name in pipelines {
+            dataset_with(&file, name, &data, 1000, name);
+        }
+        drop(file);
+        let file = hdf5::File::open(&path).unwrap();
+        for name in pipelines {
+            let mut col = Column::open(&file, &path, &format!("/{name}"), "t").unwrap();
+            assert_eq!(col.plan.is_some(), name != "fletcher32", "plan for {name}");
+            for range in [
+                0..10_007u64,
+                0..1,
+                999..1001,
+                10_000..10_007,
+                2500..7300,
+                5..5,
+            ] {
+                let fast = read_columns(&path, &mut [&mut col], range.clone())
+                    .unwrap()
+                    .pop()
+                    .unwrap();
+                let slow = col.read_hyperslab(&path, range.clone()).unwrap();
+                assert_eq!(fast, slow, "{name} {range:?}");
+                let expect = &data[range.start as usize..range.end as usize];
+                assert_eq!(fast, ColumnData::U64(expect.to_vec()), "{name} {range:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn corrupt_chunk_is_reported_with_its_offset() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("corrupt.h5");
+        let file = hdf5::File::create(&path).unwrap();
+        let data: Vec<u64> = (0..4000u64).map(|i| i * 3).collect();
+        dataset_with(&file, "t", &data, 1000, "shuffle+deflate");
+        drop(file);
+        let file = hdf5::File::open(&path).unwrap();
+        let ds = file.dataset("t").unwrap();
+        let info = ds.chunk_info(2).unwrap();
+        drop(ds);
+        drop(file);
+        let mut bytes = std::fs::read(&path).unwrap();
+        for b in &mut bytes[info.addr as usize + 2..(info.addr + info.size) as usize] {
+            *b ^= 0x5a;
+        }
+        std::fs::write(&path, &bytes).unwrap();
+        let file = hdf5::File::open(&path).unwrap();
+        let mut col = Column::open(&file, &path, "/t", "t").unwrap();
+        let e = read_columns(&path, &mut [&mut col], 0..4000).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(e, EventsError::CorruptChunk { chunk: 2, .. }),
+            "{msg}"
+        );
+        assert!(
+            msg.contains(&format!("file byte offset {}", info.addr)),
+            "{msg}"
+        );
+        // The intact chunks still read.
+        let ok = read_columns(&path, &mut [&mut col], 0..2000)
+            .unwrap()
+            .pop()
+            .unwrap();
+        assert_eq!(ok, ColumnData::U64(data[..2000].to_vec()));
+    }
 }

@@ -129,7 +129,10 @@ impl EventReader {
     }
 
     /// Opens for `info`: a missing sensor size is allowed (reported as unknown).
-    pub(crate) fn open_for_info(path: &Path, mapping: Option<&LayoutMapping>) -> Result<Self, EventsError> {
+    pub(crate) fn open_for_info(
+        path: &Path,
+        mapping: Option<&LayoutMapping>,
+    ) -> Result<Self, EventsError> {
         Self::open_impl(path, mapping, Policy::Count, false)
     }
 
@@ -146,7 +149,9 @@ impl EventReader {
         };
         let resolved = detect::resolve(&file, &mapping, path)?;
         if require_sensor && resolved.sensor.is_none() {
-            return Err(EventsError::SensorUnknown { path: path.to_path_buf() });
+            return Err(EventsError::SensorUnknown {
+                path: path.to_path_buf(),
+            });
         }
         let t = Column::open(&file, path, &mapping.resolve(&mapping.t), "t")?;
         let x = Column::open(&file, path, &mapping.resolve(&mapping.x), "x")?;
@@ -178,7 +183,12 @@ impl EventReader {
             source_file: resolved.source_file,
             source_sha256: resolved.source_sha256,
         };
-        let info = StreamInfo { time_unit: output_unit, sensor: resolved.sensor, n_events: Some(len), t_range: None };
+        let info = StreamInfo {
+            time_unit: output_unit,
+            sensor: resolved.sensor,
+            n_events: Some(len),
+            t_range: None,
+        };
         let mut reader = Self {
             path: path.to_path_buf(),
             layout: mapping.name.clone(),
@@ -192,7 +202,10 @@ impl EventReader {
             last: None,
             backwards_steps: None,
             sorted_in_memory: false,
-            seek: SeekIndex { block, firsts: vec![None; n_blocks] },
+            seek: SeekIndex {
+                block,
+                firsts: vec![None; n_blocks],
+            },
             backing: Backing::File(Box::new(FileColumns {
                 t,
                 x,
@@ -331,7 +344,12 @@ impl EventReader {
     /// Moves the stream to event `index` (`len()` means the end).
     pub fn seek_index(&mut self, index: u64) -> Result<(), EventsError> {
         if index > self.len {
-            return Err(EventsError::OutOfRange { path: self.path.clone(), start: index, end: index, len: self.len });
+            return Err(EventsError::OutOfRange {
+                path: self.path.clone(),
+                start: index,
+                end: index,
+                len: self.len,
+            });
         }
         self.pos = index;
         self.last = None;
@@ -389,7 +407,11 @@ impl EventReader {
             Backing::File(cols) => {
                 let mut data = read_columns(&self.path, &mut [&mut cols.t], range.clone())?;
                 let d = data.pop().unwrap_or(ColumnData::I64(Vec::new()));
-                let ctx = Ctx { path: &self.path, dataset: &cols.t.name, base: range.start };
+                let ctx = Ctx {
+                    path: &self.path,
+                    dataset: &cols.t.name,
+                    base: range.start,
+                };
                 convert::to_time(d, cols.scale, &ctx)
             }
         }
@@ -416,23 +438,68 @@ impl EventReader {
     }
 
     /// Reads and converts events `range`, checking values and the sensor but not time order.
-    pub(crate) fn read_range_unchecked(&mut self, range: Range<u64>) -> Result<EventChunk, EventsError> {
+    pub(crate) fn read_range_unchecked(
+        &mut self,
+        range: Range<u64>,
+    ) -> Result<EventChunk, EventsError> {
         self.check_range(&range)?;
         let chunk = match &mut self.backing {
             Backing::Memory(all) => return Ok(all.slice(range.start as usize..range.end as usize)),
             Backing::File(cols) => {
-                let FileColumns { t, x, y, p, scale, polarity, .. } = cols.as_mut();
-                let mut data =
-                    read_columns(&self.path, &mut [&mut *t, &mut *x, &mut *y, &mut *p], range.clone())?.into_iter();
+                let FileColumns {
+                    t,
+                    x,
+                    y,
+                    p,
+                    scale,
+                    polarity,
+                    ..
+                } = cols.as_mut();
+                let mut data = read_columns(
+                    &self.path,
+                    &mut [&mut *t, &mut *x, &mut *y, &mut *p],
+                    range.clone(),
+                )?
+                .into_iter();
                 let mut next = || data.next().unwrap_or(ColumnData::U8(Vec::new()));
                 let (dt, dx, dy, dp) = (next(), next(), next(), next());
                 let path = &self.path;
                 let base = range.start;
                 EventChunk {
-                    t: convert::to_time(dt, *scale, &Ctx { path, dataset: &t.name, base })?,
-                    x: convert::to_coord(dx, &Ctx { path, dataset: &x.name, base })?,
-                    y: convert::to_coord(dy, &Ctx { path, dataset: &y.name, base })?,
-                    p: convert::to_polarity(dp, *polarity, &Ctx { path, dataset: &p.name, base })?,
+                    t: convert::to_time(
+                        dt,
+                        *scale,
+                        &Ctx {
+                            path,
+                            dataset: &t.name,
+                            base,
+                        },
+                    )?,
+                    x: convert::to_coord(
+                        dx,
+                        &Ctx {
+                            path,
+                            dataset: &x.name,
+                            base,
+                        },
+                    )?,
+                    y: convert::to_coord(
+                        dy,
+                        &Ctx {
+                            path,
+                            dataset: &y.name,
+                            base,
+                        },
+                    )?,
+                    p: convert::to_polarity(
+                        dp,
+                        *polarity,
+                        &Ctx {
+                            path,
+                            dataset: &p.name,
+                            base,
+                        },
+                    )?,
                 }
             }
         };
@@ -455,13 +522,21 @@ impl EventReader {
             index,
             t,
             previous,
-            count_note: self.backwards_steps.map(|n| format!(", {n} backward steps in total")).unwrap_or_default(),
+            count_note: self
+                .backwards_steps
+                .map(|n| format!(", {n} backward steps in total"))
+                .unwrap_or_default(),
         }
     }
 }
 
 /// Fails if any event of `chunk` lies outside `sensor`.
-pub(crate) fn check_sensor(path: &Path, chunk: &EventChunk, sensor: SensorSize, base: u64) -> Result<(), EventsError> {
+pub(crate) fn check_sensor(
+    path: &Path,
+    chunk: &EventChunk,
+    sensor: SensorSize,
+    base: u64,
+) -> Result<(), EventsError> {
     let bad = chunk
         .x
         .iter()
@@ -512,7 +587,9 @@ fn time_scale(
         Some(Offset::Float(v)) => {
             return Err(EventsError::invalid(
                 path,
-                format!("time offset {v} is not a whole number of {stored} but the timestamps are integers"),
+                format!(
+                "time offset {v} is not a whole number of {stored} but the timestamps are integers"
+            ),
             ))
         }
     };
@@ -529,6 +606,18 @@ fn sort_by_time(all: EventChunk) -> EventChunk {
         x: order.iter().map(|&i| all.x[i]).collect(),
         y: order.iter().map(|&i| all.y[i]).collect(),
         p: order.iter().map(|&i| all.p[i]).collect(),
+    }
+}
+
+impl std::fmt::Debug for EventReader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EventReader")
+            .field("path", &self.path)
+            .field("layout", &self.layout)
+            .field("len", &self.len)
+            .field("position", &self.pos)
+            .field("meta", &self.meta)
+            .finish_non_exhaustive()
     }
 }
 

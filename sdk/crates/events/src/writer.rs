@@ -48,7 +48,10 @@ pub struct WriteOptions {
 impl Default for WriteOptions {
     /// Shuffle + deflate level 4, 2^18 events per chunk (2 MiB of `t` per chunk).
     fn default() -> Self {
-        Self { compression: Compression::Deflate { level: 4 }, chunk_events: 1 << 18 }
+        Self {
+            compression: Compression::Deflate { level: 4 },
+            chunk_events: 1 << 18,
+        }
     }
 }
 
@@ -96,16 +99,29 @@ impl StandardWriter {
     }
 
     /// Starts a standard file at `dest` with `options`.
-    pub fn create_with(dest: &Path, meta: &EventFileMeta, options: &WriteOptions) -> Result<Self, EventsError> {
+    pub fn create_with(
+        dest: &Path,
+        meta: &EventFileMeta,
+        options: &WriteOptions,
+    ) -> Result<Self, EventsError> {
         if meta.sensor.width == 0 || meta.sensor.height == 0 {
-            return Err(EventsError::invalid(dest, format!("sensor size {} has no pixels", meta.sensor)));
+            return Err(EventsError::invalid(
+                dest,
+                format!("sensor size {} has no pixels", meta.sensor),
+            ));
         }
         if options.chunk_events == 0 {
-            return Err(EventsError::invalid(dest, "chunk_events must be at least 1"));
+            return Err(EventsError::invalid(
+                dest,
+                "chunk_events must be at least 1",
+            ));
         }
         if let Compression::Deflate { level } = options.compression {
             if !(1..=9).contains(&level) {
-                return Err(EventsError::invalid(dest, format!("deflate level {level} is not in 1..=9")));
+                return Err(EventsError::invalid(
+                    dest,
+                    format!("deflate level {level} is not in 1..=9"),
+                ));
             }
         }
         let temp = TempPath::beside(dest)?;
@@ -252,23 +268,52 @@ impl StandardWriter {
     pub fn finish(mut self) -> Result<WriteSummary, EventsError> {
         let n = self.buffer.len();
         self.flush(n)?;
-        self.file.flush().map_err(|e| EventsError::hdf5(&self.dest, "cannot flush the event file", &e))?;
+        self.file
+            .flush()
+            .map_err(|e| EventsError::hdf5(&self.dest, "cannot flush the event file", &e))?;
         let summary = WriteSummary {
             path: self.dest.clone(),
             n_events: self.written,
             t_range: self.first_t.zip(self.last_t),
             n_on: self.n_on,
         };
-        let Self { t_ds, x_ds, y_ds, p_ds, group, file, temp, .. } = self;
+        let Self {
+            t_ds,
+            x_ds,
+            y_ds,
+            p_ds,
+            group,
+            file,
+            temp,
+            ..
+        } = self;
         drop((t_ds, x_ds, y_ds, p_ds, group));
-        file.close().map_err(|e| EventsError::hdf5(&summary.path, "cannot close the event file", &e))?;
+        file.close()
+            .map_err(|e| EventsError::hdf5(&summary.path, "cannot close the event file", &e))?;
         temp.persist()?;
         Ok(summary)
     }
 }
 
-fn new_column<T: hdf5::H5Type>(group: &hdf5::Group, name: &str, options: &WriteOptions) -> hdf5::Result<hdf5::Dataset> {
-    let builder = group.new_dataset::<T>().chunk(options.chunk_events).shape(0..);
+impl std::fmt::Debug for StandardWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StandardWriter")
+            .field("dest", &self.dest)
+            .field("events", &self.len())
+            .field("options", &self.options)
+            .finish_non_exhaustive()
+    }
+}
+
+fn new_column<T: hdf5::H5Type>(
+    group: &hdf5::Group,
+    name: &str,
+    options: &WriteOptions,
+) -> hdf5::Result<hdf5::Dataset> {
+    let builder = group
+        .new_dataset::<T>()
+        .chunk(options.chunk_events)
+        .shape(0..);
     let builder = match options.compression {
         Compression::None => builder,
         Compression::Deflate { level } => builder.shuffle().deflate(level),
@@ -277,7 +322,10 @@ fn new_column<T: hdf5::H5Type>(group: &hdf5::Group, name: &str, options: &WriteO
     let expected = match options.compression {
         Compression::None => vec![],
         Compression::Deflate { level } => {
-            vec![hdf5::filters::Filter::Shuffle, hdf5::filters::Filter::Deflate(level)]
+            vec![
+                hdf5::filters::Filter::Shuffle,
+                hdf5::filters::Filter::Deflate(level),
+            ]
         }
     };
     if ds.filters() != expected {
@@ -291,7 +339,12 @@ fn new_column<T: hdf5::H5Type>(group: &hdf5::Group, name: &str, options: &WriteO
 
 /// Shuffles and deflates one chunk's bytes, padded with zeros to a full chunk (libhdf5
 /// stores edge chunks full size too).
-fn encode_chunk(bytes: &[u8], elem_size: usize, chunk_events: usize, compression: Compression) -> Result<Vec<u8>, String> {
+fn encode_chunk(
+    bytes: &[u8],
+    elem_size: usize,
+    chunk_events: usize,
+    compression: Compression,
+) -> Result<Vec<u8>, String> {
     let full = chunk_events * elem_size;
     let mut padded;
     let data: &[u8] = if bytes.len() == full {
