@@ -9,7 +9,7 @@
 //! | AEDAT 4.0 (iniVation DV) | [`Aedat4Reader`] | µs | the XML info node |
 //! | Prophesee RAW EVT 2.0 / EVT 3.0 | [`RawReader`] | µs | `% geometry`/`% format` header, or the plugin name |
 //! | Prophesee DAT | [`DatReader`] | µs | `% Width`/`% Height` header |
-//! | Parquet with columns t (µs), x, y, p | `ParquetReader` (feature `parquet`) | µs | [`OpenOptions::sensor`] |
+//! | Parquet with columns t (µs), x, y, p | `ParquetReader` (feature `parquet`, default on) | µs, or a TIMESTAMP column's unit | [`OpenOptions::sensor`] |
 //!
 //! Every reader implements [`eventlab_core::EventSource`] (chunked, bounded memory: at most
 //! one decoded packet, message or chunk of the file is held) and [`FormatReader`] (format,
@@ -32,6 +32,8 @@ mod detect;
 mod ecd_text;
 mod error;
 mod options;
+#[cfg(feature = "parquet")]
+mod parquet;
 mod prophesee;
 mod rosbag;
 mod zip;
@@ -43,6 +45,8 @@ pub use detect::{detect_format, Format};
 pub use ecd_text::EcdTextReader;
 pub use error::FormatError;
 pub use options::{OpenOptions, TimeOrder};
+#[cfg(feature = "parquet")]
+pub use parquet::ParquetReader;
 pub use prophesee::dat::DatReader;
 pub use prophesee::header::{PropheseeHeader, RawEncoding};
 pub use prophesee::raw::RawReader;
@@ -124,11 +128,15 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<AnyReader, FormatError> {
         Format::RosBag => Box::new(BagEventReader::open(path, opts)?),
         Format::Aedat4 => Box::new(Aedat4Reader::open(path, opts)?),
         Format::EcdZip => Box::new(open_ecd_zip(path, opts)?),
-        other => {
+        #[cfg(feature = "parquet")]
+        Format::Parquet => Box::new(ParquetReader::open(path, opts)?),
+        #[cfg(not(feature = "parquet"))]
+        Format::Parquet => {
             return Err(FormatError::Unsupported {
                 path: path.to_path_buf(),
-                format: other,
-                what: "reading (not built yet)".into(),
+                format: Format::Parquet,
+                what: "Parquet in this build (enable the `parquet` feature of eventlab-formats)"
+                    .into(),
             })
         }
     };

@@ -1,7 +1,7 @@
 //! How a file is opened: time-order policy, bag topic, sensor override, forced format.
 
 use crate::Format;
-use eventlab_core::SensorSize;
+use eventlab_core::{SensorSize, TimeUnit};
 
 /// What to do when a timestamp is smaller than the previous event's.
 ///
@@ -29,6 +29,9 @@ pub struct OpenOptions {
     /// The sensor size, for formats that do not store it (ECD text, Parquet) or to replace
     /// a wrong one. When set, events outside it are an error.
     pub sensor: Option<SensorSize>,
+    /// The unit of `t` for files that store plain integers without one (Parquet). `None`
+    /// means microseconds, the unit Brisbane-Event-VPR and QCR-Event-VPR publish.
+    pub time_unit: Option<TimeUnit>,
     /// Skip detection and decode as this format.
     pub format: Option<Format>,
     /// Zip archives: the member holding the events (default: `events.txt`, else the only
@@ -54,6 +57,11 @@ impl OpenOptions {
     /// Declares the sensor size.
     pub fn sensor(mut self, sensor: SensorSize) -> Self {
         self.sensor = Some(sensor);
+        self
+    }
+    /// Declares the unit of plain-integer timestamps (Parquet).
+    pub fn time_unit(mut self, unit: TimeUnit) -> Self {
+        self.time_unit = Some(unit);
         self
     }
     /// Forces a format.
