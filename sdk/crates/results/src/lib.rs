@@ -18,7 +18,7 @@ pub mod layout;
 pub mod listing;
 pub mod metrics;
 pub mod nan_null;
-mod publish;
+pub mod publish;
 pub mod record;
 pub mod run_dir;
 

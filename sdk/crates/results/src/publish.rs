@@ -9,13 +9,15 @@
 //! between the two renames leaves that hidden copy, which [`recover_aside`] (called by
 //! `RunDir::create`) and `list_runs` treat as the current state, so readers still see the
 //! old run.
+//!
+//! The report crate publishes its output folder with the same [`publish_dir`].
 
 use std::path::{Path, PathBuf};
 
 use crate::error::ResultsError;
 
 /// Forces a directory's entries to disk (needed after creating or renaming entries in it).
-pub(crate) fn sync_dir(dir: &Path) -> Result<(), ResultsError> {
+pub fn sync_dir(dir: &Path) -> Result<(), ResultsError> {
     #[cfg(unix)]
     {
         let f = std::fs::File::open(dir).map_err(|e| ResultsError::io("cannot open", dir, e))?;
@@ -63,7 +65,7 @@ fn aside_name(dest: &Path) -> PathBuf {
 /// Moves the complete directory `staged` to `dest`, replacing any directory there, such that
 /// `dest` holds the old or the new content at every moment (or, on the fallback path, the old
 /// content sits under a hidden `.old-` name that is recovered).
-pub(crate) fn publish_dir(staged: &Path, dest: &Path) -> Result<(), ResultsError> {
+pub fn publish_dir(staged: &Path, dest: &Path) -> Result<(), ResultsError> {
     let parent = dest.parent().unwrap_or(Path::new("."));
     if !dest.exists() {
         match std::fs::rename(staged, dest) {
@@ -94,7 +96,7 @@ pub(crate) fn publish_dir(staged: &Path, dest: &Path) -> Result<(), ResultsError
 
 /// If `dest` is missing but a hidden `.old-` copy of it exists (a writer was killed between
 /// the two renames of the fallback path), moves the newest such copy back.
-pub(crate) fn recover_aside(dest: &Path) -> Result<(), ResultsError> {
+pub fn recover_aside(dest: &Path) -> Result<(), ResultsError> {
     if dest.exists() {
         return Ok(());
     }

@@ -1,0 +1,92 @@
+//! Rendering one plot description to both PNG bytes and SVG text.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::sync::OnceLock;
+
+/// The embedded font (DejaVu Sans).
+static FONT: &[u8] = include_bytes!("../../fonts/DejaVuSans.ttf");
+
+/// The font family name every plot uses.
+pub const FAMILY: &str = "sans-serif";
+
+/// A plot rendered to both formats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// PNG file content (8-bit RGB).
+    pub png: Vec<u8>,
+    /// SVG file content.
+    pub svg: String,
+}
+
+/// A plot that can draw itself onto any plotters backend.
+pub trait Plot {
+    /// Canvas size in pixels.
+    fn size(&self) -> (u32, u32);
+    /// Draws the plot; errors are returned as text.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+fn register_font() -> Result<(), String> {
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
+            .map_err(|_| "the embedded DejaVu Sans font could not be parsed".to_string())
+    })
+    .clone()
+}
+
+/// Converts any plotters error to text.
+pub fn plot_err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// Renders `plot` as PNG and SVG.
+pub fn render(plot: &impl Plot) -> Result<Figure, String> {
+    register_font()?;
+    let (width, height) = plot.size();
+    let mut rgb = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        plot.draw(&root)?;
+        root.present().map_err(plot_err)?;
+    }
+    let png = encode_png(width, height, &rgb)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        plot.draw(&root)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(Figure {
+        width,
+        height,
+        png,
+        svg,
+    })
+}
+
+/// Encodes 8-bit RGB pixels as PNG.
+pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// The standard text style at `size` pixels.
+pub fn text(size: u32) -> TextStyle<'static> {
+    TextStyle::from((FAMILY, size).into_font())
+}
