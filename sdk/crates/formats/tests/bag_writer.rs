@@ -314,3 +314,29 @@ fn rosbags_reads_our_bag() {
         }
     }
 }
+
+#[test]
+fn unindexed_bag_is_scanned() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("unindexed.bag");
+    let txt = samples().join("ecd_slider_depth/events.txt");
+    let mut src = open(&txt, &OpenOptions::new().sensor(DAVIS240)).unwrap();
+    let opts = EventBagOptions {
+        batching: EventBatching::Count(2_000),
+        writer: BagWriterOptions {
+            chunk_threshold: 50_000,
+            compression: BagCompression::Lz4,
+        },
+        ..EventBagOptions::default()
+    };
+    write_events_bag(&mut src, &bag, &opts).unwrap();
+    // Zero index_pos, as a recording that was killed before closing leaves it.
+    let mut b = std::fs::read(&bag).unwrap();
+    let at = b.windows(10).position(|w| w == b"index_pos=").unwrap() + 10;
+    b[at..at + 8].fill(0);
+    std::fs::write(&bag, &b).unwrap();
+    let conns = bag_connections(&bag).unwrap();
+    assert_eq!((conns.len(), conns[0].message_count), (1, None));
+    let got = read_all(&mut open(&bag, &OpenOptions::new()).unwrap()).unwrap();
+    assert_eq!(got, ecd_events());
+}

@@ -16,8 +16,15 @@ const MAX_CHUNK: u32 = 1 << 30;
 
 /// Reads the chunk record at `pos` and returns its decompressed data.
 pub(crate) fn read_chunk(file: &mut File, pos: u64, ctx: &Ctx) -> Result<Vec<u8>, FormatError> {
+    let file_len = file.metadata().map_err(|e| ctx.io(e))?.len();
     file.seek(SeekFrom::Start(pos)).map_err(|e| ctx.io(e))?;
-    let (fields, data_len, _) = read_record_header(file, pos, ctx)?;
+    let (fields, data_len, data_pos) = read_record_header(file, pos, ctx)?;
+    if data_pos + u64::from(data_len) > file_len {
+        return Err(ctx.truncated(
+            pos,
+            format!("a chunk of {data_len} bytes (the file ends first)"),
+        ));
+    }
     if fields.op() != Some(op::CHUNK) {
         return Err(ctx.corrupt(
             pos,
@@ -37,7 +44,8 @@ pub(crate) fn read_chunk(file: &mut File, pos: u64, ctx: &Ctx) -> Result<Vec<u8>
     let mut packed = vec![0u8; data_len as usize];
     file.read_exact(&mut packed)
         .map_err(|e| ctx.read_err(e, pos, "a chunk"))?;
-    let mut out = Vec::with_capacity(size as usize);
+    // Reserve what the header claims only up to a sane bound; the vector grows if needed.
+    let mut out = Vec::with_capacity((size as usize).min(64 << 20));
     let limit = u64::from(size) + 1;
     let result = match compression.as_str() {
         "none" => {

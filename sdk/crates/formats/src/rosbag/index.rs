@@ -187,7 +187,7 @@ impl BagIndex {
                         connections: None,
                     });
                 }
-                Some(op::CONNECTION) => {
+                Some(op::CONNECTION) if data_len <= 1 << 20 => {
                     file.seek(SeekFrom::Start(data_pos))
                         .map_err(|e| ctx.io(e))?;
                     let mut data = vec![0u8; data_len as usize];

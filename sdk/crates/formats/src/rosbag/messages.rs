@@ -275,3 +275,150 @@ impl MessageDecoder {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Ctx;
+    use crate::{Format, TimeOrder};
+    use eventlab_core::TimeUnit;
+    use std::path::Path;
+
+    fn header(out: &mut Vec<u8>) {
+        out.extend_from_slice(&7u32.to_le_bytes());
+        out.extend_from_slice(&super::super::record::ros_time_bytes(1_000_000_123));
+        out.extend_from_slice(&3u32.to_le_bytes());
+        out.extend_from_slice(b"cam");
+    }
+
+    fn packet(encoding: &str, big_endian: bool, payload: &[u8]) -> Vec<u8> {
+        let mut m = Vec::new();
+        header(&mut m);
+        m.extend_from_slice(&480u32.to_le_bytes());
+        m.extend_from_slice(&640u32.to_le_bytes());
+        m.extend_from_slice(&9u64.to_le_bytes());
+        m.extend_from_slice(&5_000u64.to_le_bytes()); // time_base
+        m.extend_from_slice(&(encoding.len() as u32).to_le_bytes());
+        m.extend_from_slice(encoding.as_bytes());
+        m.push(u8::from(big_endian));
+        m.extend_from_slice(&(payload.len() as u32).to_le_bytes());
+        m.extend_from_slice(payload);
+        m
+    }
+
+    fn decode(
+        kind: EventMessageType,
+        msg: &[u8],
+    ) -> Result<(EventChunk, MessageMeta), FormatError> {
+        let mut check = EventCheck::new(
+            Ctx::new(Path::new("t.bag"), Format::RosBag),
+            TimeOrder::Reject,
+            TimeUnit::Ns,
+            None,
+        );
+        let mut out = EventChunk::default();
+        let meta = MessageDecoder::default().decode(
+            kind,
+            msg,
+            100,
+            &|p| format!("at {p}"),
+            &mut check,
+            &mut out,
+        )?;
+        Ok((out, meta))
+    }
+
+    fn mono_word(p: u64, y: u64, x: u64, dt: u64) -> u64 {
+        (p << 63) | (y << 48) | (x << 32) | dt
+    }
+
+    #[test]
+    fn mono_event_packet_both_endiannesses() {
+        let words = [mono_word(1, 479, 639, 0), mono_word(0, 2, 3, 70)];
+        for big in [false, true] {
+            let payload: Vec<u8> = words
+                .iter()
+                .flat_map(|w| {
+                    if big {
+                        w.to_be_bytes()
+                    } else {
+                        w.to_le_bytes()
+                    }
+                })
+                .collect();
+            let (c, meta) = decode(
+                EventMessageType::EventPacket,
+                &packet("mono", big, &payload),
+            )
+            .unwrap();
+            assert_eq!(meta.sensor, Some(SensorSize::new(640, 480)));
+            assert_eq!(
+                (c.t, c.x, c.y, c.p),
+                (vec![5_000, 5_070], vec![639, 3], vec![479, 2], vec![1, 0])
+            );
+        }
+        let err = decode(
+            EventMessageType::EventPacket,
+            &packet("mono", false, &[0; 7]),
+        )
+        .err()
+        .unwrap();
+        assert!(err.to_string().contains("multiple of 8"), "{err}");
+        let err = decode(
+            EventMessageType::EventPacket,
+            &packet("libcaer_cmp", false, &[]),
+        )
+        .err()
+        .unwrap();
+        assert!(matches!(err, FormatError::Unsupported { .. }), "{err}");
+    }
+
+    #[test]
+    fn event_array_decodes_and_rejects_bad_lengths() {
+        let mut m = Vec::new();
+        header(&mut m);
+        m.extend_from_slice(&180u32.to_le_bytes());
+        m.extend_from_slice(&240u32.to_le_bytes());
+        m.extend_from_slice(&2u32.to_le_bytes());
+        for (x, y, t, p) in [
+            (1u16, 2u16, 1_500_000_000_000_000_001i64, 1u8),
+            (3, 4, 1_500_000_000_000_000_002, 0),
+        ] {
+            m.extend_from_slice(&x.to_le_bytes());
+            m.extend_from_slice(&y.to_le_bytes());
+            m.extend_from_slice(&super::super::record::ros_time_bytes(t));
+            m.push(p);
+        }
+        let (c, meta) = decode(EventMessageType::DvsEventArray, &m).unwrap();
+        assert_eq!(meta.sensor, Some(SensorSize::new(240, 180)));
+        assert_eq!(
+            c.t,
+            vec![1_500_000_000_000_000_001, 1_500_000_000_000_000_002]
+        );
+        assert_eq!((c.x, c.y, c.p), (vec![1, 3], vec![2, 4], vec![1, 0]));
+        for cut in [m.len() - 1, 30, 10] {
+            let err = decode(EventMessageType::DvsEventArray, &m[..cut])
+                .err()
+                .unwrap();
+            assert!(
+                matches!(err, FormatError::Corrupt { offset: 100, .. }),
+                "{err}"
+            );
+        }
+        let mut bad = m.clone();
+        let last = bad.len() - 1;
+        bad[last] = 2;
+        assert!(decode(EventMessageType::DvsEventArray, &bad)
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("not a bool"));
+        let mut long = m;
+        long.push(0);
+        assert!(decode(EventMessageType::DvsEventArray, &long)
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("bytes after"));
+    }
+}
