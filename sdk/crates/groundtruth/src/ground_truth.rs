@@ -33,6 +33,7 @@ use eventlab_core::{Place, TimeUnit};
 use eventlab_metrics::GtMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::GtError;
 use crate::ticks::relative_ticks;
@@ -224,49 +225,23 @@ pub fn build_ground_truth_with_report(
     } else {
         params.tolerance_route_pct
     };
-    let tol2 = tol * tol;
-    let max_heading = params
-        .opposite_heading
-        .as_ref()
-        .map(|h| h.max_difference_deg);
-    let horizontal = params.horizontal_only;
-    let heading_excluded: u64 = if n_query == 0 {
-        0
+    let matcher = Matcher {
+        tol2: tol * tol,
+        max_heading: params
+            .opposite_heading
+            .as_ref()
+            .map(|h| h.max_difference_deg),
+        horizontal: params.horizontal_only,
+        grid: QueryGrid::new(&queries, tol),
+    };
+    let query_hit: Vec<AtomicBool> = (0..n_query).map(|_| AtomicBool::new(false)).collect();
+    let (heading_excluded, n_positive) = if n_query == 0 {
+        (0, 0)
     } else {
         data.par_chunks_mut(n_query)
             .zip(refs.par_iter())
-            .map(|(row, r)| {
-                let Located::At { p: rp, heading: rh } = *r else {
-                    return 0;
-                };
-                let mut excluded = 0u64;
-                for (cell, q) in row.iter_mut().zip(&queries) {
-                    let Located::At { p: qp, heading: qh } = *q else {
-                        continue;
-                    };
-                    let within = match (rp, qp) {
-                        (Sample::Metric(a), Sample::Metric(b)) => {
-                            let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
-                            let dz = if horizontal { 0.0 } else { a[2] - b[2] };
-                            dx * dx + dy * dy + dz * dz <= tol2
-                        }
-                        (Sample::Percent(a), Sample::Percent(b)) => (a - b).abs() <= tol,
-                        _ => false,
-                    };
-                    if !within {
-                        continue;
-                    }
-                    if let (Some(max), Some(a), Some(b)) = (max_heading, rh, qh) {
-                        if heading_difference(a, b) > max {
-                            excluded += 1;
-                            continue;
-                        }
-                    }
-                    *cell = true;
-                }
-                excluded
-            })
-            .sum()
+            .map(|(row, r)| matcher.fill_row(row, r, &query_hit))
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
     };
     let gt = GtMatrix::new(n_ref, n_query, data)
         .map_err(|e| GtError::InvalidParams(format!("internal: ground truth shape: {e}")))?;
@@ -293,10 +268,118 @@ pub fn build_ground_truth_with_report(
         ref_unknown_heading: unknown_heading(&refs),
         query_unknown_heading: unknown_heading(&queries),
         pairs_excluded_by_heading: heading_excluded,
-        n_positive: gt.count_positive() as u64,
-        queries_with_positive: gt.queries_with_positive(),
+        n_positive,
+        queries_with_positive: query_hit
+            .iter()
+            .filter(|h| h.load(Ordering::Relaxed))
+            .count(),
     };
     Ok((gt, report))
+}
+
+/// A place reduced to what matching needs: a point (route percent in `p[0]` for
+/// route-percent tracks) and a heading.
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    query: u32,
+    p: [f64; 3],
+    heading: Option<f64>,
+}
+
+fn point_of(sample: Sample) -> [f64; 3] {
+    match sample {
+        Sample::Metric(p) => p,
+        Sample::Percent(v) => [v, 0.0, 0.0],
+    }
+}
+
+/// The located query places bucketed in a square grid of cell size `tolerance` over (x, y),
+/// so each reference place only looks at the 3 x 3 cells around it instead of every query:
+/// the fill costs O(R + Q + matches) besides zeroing the matrix. Every query sits in exactly
+/// one cell, so each candidate pair is examined once.
+struct QueryGrid {
+    cell: f64,
+    cells: std::collections::HashMap<(i64, i64), Vec<Point>>,
+}
+
+impl QueryGrid {
+    fn new(queries: &[Located], tolerance: f64) -> Self {
+        // A zero tolerance matches only equal points, which share a cell of any size.
+        let cell = if tolerance > 0.0 { tolerance } else { 1.0 };
+        let mut cells: std::collections::HashMap<(i64, i64), Vec<Point>> =
+            std::collections::HashMap::new();
+        for (q, l) in queries.iter().enumerate() {
+            if let Located::At { p, heading } = *l {
+                let p = point_of(p);
+                cells.entry(Self::key(cell, p)).or_default().push(Point {
+                    query: q as u32,
+                    p,
+                    heading,
+                });
+            }
+        }
+        Self { cell, cells }
+    }
+
+    fn key(cell: f64, p: [f64; 3]) -> (i64, i64) {
+        // Float-to-int casts saturate, so far-away points cannot overflow.
+        ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64)
+    }
+}
+
+/// Decides matches for one reference row at a time.
+struct Matcher {
+    tol2: f64,
+    max_heading: Option<f64>,
+    horizontal: bool,
+    grid: QueryGrid,
+}
+
+impl Matcher {
+    /// Sets the row's true cells and marks their queries in `query_hit`; returns (pairs
+    /// dropped for opposite heading, true cells set).
+    fn fill_row(
+        &self,
+        row: &mut [bool],
+        reference: &Located,
+        query_hit: &[AtomicBool],
+    ) -> (u64, u64) {
+        let Located::At { p, heading } = *reference else {
+            return (0, 0);
+        };
+        let a = point_of(p);
+        let (cx, cy) = QueryGrid::key(self.grid.cell, a);
+        let (mut excluded, mut positives) = (0, 0);
+        for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                let Some(points) = self
+                    .grid
+                    .cells
+                    .get(&(cx.saturating_add(dx), cy.saturating_add(dy)))
+                else {
+                    continue;
+                };
+                for b in points {
+                    let (ex, ey) = (a[0] - b.p[0], a[1] - b.p[1]);
+                    let ez = if self.horizontal { 0.0 } else { a[2] - b.p[2] };
+                    if ex * ex + ey * ey + ez * ez > self.tol2 {
+                        continue;
+                    }
+                    if let (Some(max), Some(ha), Some(hb)) = (self.max_heading, heading, b.heading)
+                    {
+                        if heading_difference(ha, hb) > max {
+                            excluded += 1;
+                            continue;
+                        }
+                    }
+                    row[b.query as usize] = true;
+                    query_hit[b.query as usize].store(true, Ordering::Relaxed);
+                    positives += 1;
+                }
+            }
+        }
+        (excluded, positives)
+    }
 }
 
 /// The query track in a frame comparable with the reference track's.

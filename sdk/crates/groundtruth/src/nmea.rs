@@ -361,10 +361,12 @@ fn parse_sentence(line: &[u8]) -> Result<Sentence, Problem> {
             "address {address:?} is too short"
         )));
     }
-    let kind = match &address[address.len() - 3..] {
-        "RMC" => Kind::Rmc,
-        "GGA" => Kind::Gga,
-        _ => return Ok(Sentence::Other),
+    let kind = if address.ends_with("RMC") {
+        Kind::Rmc
+    } else if address.ends_with("GGA") {
+        Kind::Gga
+    } else {
+        return Ok(Sentence::Other);
     };
     let field = |i: usize| fields.get(i).copied().unwrap_or("");
     let malformed =

@@ -5,6 +5,7 @@ mod hdf5_poses;
 mod knots;
 mod nmea;
 mod pose_csv;
+mod reference;
 mod track_csv;
 mod tum;
 
