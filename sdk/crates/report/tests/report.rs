@@ -301,3 +301,65 @@ fn refuses_foreign_output_folders_and_reports_bad_runs() {
         .to_string();
     assert!(missing.contains("cannot list results folder"), "{missing}");
 }
+
+#[test]
+fn trajectory_metrics_get_their_own_group_and_an_empty_root_gives_an_empty_report() {
+    let root = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let s = build_report(root.path(), &out.path().join("empty")).unwrap();
+    assert_eq!((s.n_runs, s.n_groups), (0, 0));
+    assert_eq!(csv_records(&out.path().join("empty/summary.csv")).len(), 0);
+    assert!(
+        s.files.iter().all(|f| !f.starts_with("plots/")),
+        "{:?}",
+        s.files
+    );
+
+    // Two SLAM repeats: ATE 0.1 and 0.3 m -> mean 0.2, std sqrt(0.02).
+    for (rep, ate) in [(0u32, 0.1), (1, 0.3)] {
+        let serde_json::Value::Object(p) = serde_json::json!({"window_ms": 50}) else {
+            unreachable!()
+        };
+        let id = eventlab_results::RunIdentity {
+            run_key: format!("slam{rep}"),
+            baseline: "uslam".into(),
+            variant: None,
+            dataset: "ecd".into(),
+            reference: "boxes_6dof".into(),
+            query: "boxes_6dof".into(),
+            frames: eventlab_results::FrameParams::new(p),
+            repeat: rep,
+        };
+        let dir = eventlab_results::RunDir::create(root.path(), &id).unwrap();
+        let metrics = eventlab_results::Metrics {
+            vpr: vec![],
+            slam: Some(eventlab_results::SlamMetrics {
+                ate_rmse_m: ate,
+                alignment: eventlab_results::Alignment::Se3,
+                n_matched_poses: 100,
+                scale: None,
+                ate_mean_m: None,
+                ate_median_m: None,
+                ate_max_m: None,
+            }),
+        };
+        let mut rec = eventlab_results::RunRecord::read(
+            &common::write(root.path(), &common::FakeRun::new("x", None, 1, rep, 0.5))
+                .join("record.json"),
+        )
+        .unwrap();
+        rec.identity = id;
+        rec.metrics = metrics;
+        dir.commit(rec).unwrap();
+    }
+    let s = build_report(root.path(), &out.path().join("slam")).unwrap();
+    let rows = csv_records(&out.path().join("slam/summary.csv"));
+    let slam: Vec<_> = rows.iter().filter(|r| r["baseline"] == "uslam").collect();
+    assert_eq!(slam.len(), 1);
+    assert_eq!(slam[0]["matrix"], "trajectory");
+    assert!((num(slam[0], "ate_rmse_m_mean") - 0.2).abs() < 1e-12);
+    assert!((num(slam[0], "ate_rmse_m_std") - 0.02f64.sqrt()).abs() < 1e-12);
+    assert_eq!(slam[0]["R@1_n"], "0");
+    // The helper VPR runs (same configuration, repeats 0 and 1) form one group; SLAM the other.
+    assert_eq!(s.n_groups, 2);
+}

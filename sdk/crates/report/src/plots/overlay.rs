@@ -59,55 +59,52 @@ pub fn overlay_raster(matrix: &ScoreMatrix, truth: &[bool]) -> Result<OverlayRas
             truth.len()
         ));
     }
-    // Full-resolution prediction per query column.
-    let mut best: Vec<Option<usize>> = vec![None; nq];
-    for r in 0..nr {
-        let row = &matrix.data[r * nq..(r + 1) * nq];
-        for (q, &v) in row.iter().enumerate() {
-            if v.is_nan() {
-                continue;
-            }
-            match best[q] {
-                Some(b) if !matrix.kind.better(v, matrix.get(b, q)) => {}
-                _ => best[q] = Some(r),
-            }
-        }
-    }
     let fr = nr.div_ceil(MAX_OVERLAY_SIDE);
     let fq = nq.div_ceil(MAX_OVERLAY_SIDE);
     let (h, w) = (nr.div_ceil(fr), nq.div_ceil(fq));
+    let block_of_col: Vec<usize> = (0..nq).map(|q| q / fq).collect();
     let mut sum = vec![0f64; h * w];
     let mut count = vec![0u32; h * w];
     let mut mark = vec![0u8; h * w]; // 0 none, 1 FN, 2 FP, 3 TP
-    let (mut tp, mut fp, mut fneg) = (0, 0, 0);
+                                     // One pass: block means, ground-truth marks, and the full-resolution best row of each
+                                     // query column (first row wins ties; NaN never wins).
+    let mut best: Vec<Option<usize>> = vec![None; nq];
+    let mut best_v = vec![f32::NAN; nq];
+    let mut n_true = 0usize;
     for r in 0..nr {
+        let base = (r / fr) * w;
+        let row = &matrix.data[r * nq..(r + 1) * nq];
+        let truth_row = &truth[r * nq..(r + 1) * nq];
         for q in 0..nq {
-            let cell = (r / fr) * w + q / fq;
-            let v = matrix.data[r * nq + q];
+            let v = row[q];
+            let cell = base + block_of_col[q];
             if v.is_finite() {
                 sum[cell] += f64::from(v);
                 count[cell] += 1;
             }
-            let is_pred = best[q] == Some(r);
-            let is_true = truth[r * nq + q];
-            let m = match (is_pred, is_true) {
-                (true, true) => {
-                    tp += 1;
-                    3
-                }
-                (true, false) => {
-                    fp += 1;
-                    2
-                }
-                (false, true) => {
-                    fneg += 1;
-                    1
-                }
-                (false, false) => 0,
-            };
-            mark[cell] = mark[cell].max(m);
+            if !v.is_nan() && (best[q].is_none() || matrix.kind.better(v, best_v[q])) {
+                best[q] = Some(r);
+                best_v[q] = v;
+            }
+            if truth_row[q] {
+                n_true += 1;
+                mark[cell] = mark[cell].max(1);
+            }
         }
     }
+    let (mut tp, mut fp) = (0, 0);
+    for (q, b) in best.iter().enumerate() {
+        let Some(r) = *b else { continue };
+        let cell = (r / fr) * w + block_of_col[q];
+        if truth[r * nq + q] {
+            tp += 1;
+            mark[cell] = 3;
+        } else {
+            fp += 1;
+            mark[cell] = mark[cell].max(2);
+        }
+    }
+    let fneg = n_true - tp;
     let means: Vec<f64> = sum
         .iter()
         .zip(&count)
