@@ -12,10 +12,30 @@ use std::cell::RefCell;
 /// multiple of the element size) are copied unchanged, as libhdf5 does.
 pub(crate) fn unshuffle(src: &[u8], dst: &mut [u8], elem_size: usize) {
     debug_assert_eq!(src.len(), dst.len());
-    if elem_size <= 1 {
-        dst.copy_from_slice(src);
-        return;
+    match elem_size {
+        0 | 1 => dst.copy_from_slice(src),
+        2 => unshuffle_fixed::<2>(src, dst),
+        4 => unshuffle_fixed::<4>(src, dst),
+        8 => unshuffle_fixed::<8>(src, dst),
+        _ => unshuffle_any(src, dst, elem_size),
     }
+}
+
+/// [`unshuffle`] for a compile-time element size: writes each element's bytes together
+/// (sequential stores, `N` sequential read streams), which the compiler unrolls.
+fn unshuffle_fixed<const N: usize>(src: &[u8], dst: &mut [u8]) {
+    let n = src.len() / N;
+    let body = n * N;
+    let planes: [&[u8]; N] = std::array::from_fn(|b| &src[b * n..(b + 1) * n]);
+    for (i, out) in dst[..body].chunks_exact_mut(N).enumerate() {
+        for (o, plane) in out.iter_mut().zip(&planes) {
+            *o = plane[i];
+        }
+    }
+    dst[body..].copy_from_slice(&src[body..]);
+}
+
+fn unshuffle_any(src: &[u8], dst: &mut [u8], elem_size: usize) {
     let n = src.len() / elem_size;
     let body = n * elem_size;
     for b in 0..elem_size {
@@ -174,6 +194,12 @@ mod tests {
         assert_eq!(&s[32..], &[32, 33, 34]);
         unshuffle(&s, &mut back, 4);
         assert_eq!(back, src);
+        for size in [2usize, 3, 8] {
+            let mut s = vec![0u8; 35];
+            shuffle(&src, &mut s, size);
+            unshuffle(&s, &mut back, size);
+            assert_eq!(back, src, "element size {size}");
+        }
     }
 
     #[test]

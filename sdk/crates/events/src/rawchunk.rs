@@ -16,10 +16,14 @@ use crate::codec;
 use crate::column::{Column, ColumnData, StorageType};
 use crate::error::EventsError;
 use hdf5::filters::Filter;
-use rayon::prelude::*;
 use std::ops::Range;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+/// Locks `m`, ignoring poisoning (a panicking decoder cannot leave these values invalid).
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
 
 /// One decoding step, in the order libhdf5 applied it when writing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -270,9 +274,16 @@ pub(crate) fn read_columns(
             fast.push(false);
         }
     }
-    // Phase 1 (under libhdf5's lock, sequential and cheap): gather the compressed chunks.
-    let mut tasks: Vec<Task<'_>> = Vec::new();
-    let mut fallback: Vec<usize> = Vec::new();
+    // Plan every (column, chunk) piece and its destination slice.
+    struct Piece<'a> {
+        column: usize,
+        chunk: u64,
+        dest: &'a mut [u8],
+        skip: usize,
+        keep: bool,
+        cached: Option<Arc<Vec<u8>>>,
+    }
+    let mut pieces: Vec<Piece<'_>> = Vec::new();
     for (ci, data) in datas.iter_mut().enumerate() {
         if !fast[ci] {
             continue;
@@ -286,8 +297,6 @@ pub(crate) fn read_columns(
         let first = range.start / l;
         let last = (range.end - 1) / l;
         let mut rest: &mut [u8] = data.as_bytes_mut();
-        let mut column_tasks = Vec::new();
-        let mut unallocated = false;
         for c in first..=last {
             let c_start = c * l;
             let lo = range.start.max(c_start);
@@ -295,46 +304,82 @@ pub(crate) fn read_columns(
             let (dest, tail) = rest.split_at_mut((hi - lo) as usize * es);
             rest = tail;
             let full = lo == c_start && hi == c_start + l;
-            let source = match &col.cache.entry {
-                Some((cached, buf)) if *cached == c => Source::Cached(Arc::clone(buf)),
-                _ => match read_raw(&col.ds, c_start) {
-                    Ok(Some(raw)) => Source::Raw(raw),
-                    Ok(None) => {
-                        unallocated = true;
-                        break;
-                    }
-                    Err(e) => {
-                        return Err(crate::open::classify_message(
-                            path,
-                            &crate::error::flatten(&e),
-                            &format!("cannot read chunk {c} of {}", col.name),
-                        ))
-                    }
-                },
+            let cached = match &col.cache.entry {
+                Some((cached, buf)) if *cached == c => Some(Arc::clone(buf)),
+                _ => None,
             };
-            column_tasks.push(Task {
+            pieces.push(Piece {
                 column: ci,
-                name: &col.name,
-                plan,
                 chunk: c,
-                source,
                 dest,
                 skip: (lo - c_start) as usize * es,
                 keep: !full && c == last,
+                cached,
             });
         }
-        if unallocated {
-            fallback.push(ci);
-        } else {
-            tasks.extend(column_tasks);
-        }
     }
-    // Phase 2 (no lock): decode everything at once on the rayon pool.
-    let kept: Vec<Option<Kept>> = tasks
-        .into_par_iter()
-        .map(|t| run_task(path, t))
-        .collect::<Result<_, _>>()?;
-    for (ci, chunk, buf) in kept.into_iter().flatten() {
+    // Copy compressed chunks out of libhdf5 (under its lock, sequential, cheap) while the
+    // rest of the pool decodes the chunks already copied (no lock).
+    let failure: Mutex<Option<EventsError>> = Mutex::new(None);
+    let kept: Mutex<Vec<Kept>> = Mutex::new(Vec::new());
+    let mut fallback: Vec<usize> = Vec::new();
+    {
+        let cols_ro: &[&mut Column] = cols;
+        let (failure, kept) = (&failure, &kept);
+        rayon::scope(|s| {
+            for piece in pieces {
+                let ci = piece.column;
+                if fallback.contains(&ci) {
+                    continue;
+                }
+                let col: &Column = cols_ro[ci];
+                let Some(plan) = col.plan.as_ref() else {
+                    continue;
+                };
+                let source = match piece.cached {
+                    Some(buf) => Source::Cached(buf),
+                    None => match read_raw(&col.ds, piece.chunk * plan.chunk_len) {
+                        Ok(Some(raw)) => Source::Raw(raw),
+                        Ok(None) => {
+                            // Never-written chunk: libhdf5 supplies the fill value.
+                            fallback.push(ci);
+                            continue;
+                        }
+                        Err(e) => {
+                            let err = crate::open::classify_message(
+                                path,
+                                &crate::error::flatten(&e),
+                                &format!("cannot read chunk {} of {}", piece.chunk, col.name),
+                            );
+                            lock(failure).get_or_insert(err);
+                            break;
+                        }
+                    },
+                };
+                let task = Task {
+                    column: ci,
+                    name: &col.name,
+                    plan,
+                    chunk: piece.chunk,
+                    source,
+                    dest: piece.dest,
+                    skip: piece.skip,
+                    keep: piece.keep,
+                };
+                s.spawn(move |_| match run_task(path, task) {
+                    Ok(Some(k)) => lock(kept).push(k),
+                    Ok(None) => {}
+                    Err(e) => {
+                        lock(failure).get_or_insert(e);
+                    }
+                });
+            }
+        });
+    }
+    if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    for (ci, chunk, buf) in kept.into_inner().unwrap_or_else(|p| p.into_inner()) {
         cols[ci].cache.entry = Some((chunk, buf));
     }
     for ci in fallback {
