@@ -46,6 +46,16 @@ pub enum NmeaTimeBase {
     },
 }
 
+impl NmeaTimeBase {
+    /// The first fix at `seconds` (a decimal epoch time such as Brisbane-Event-VPR's
+    /// `video_beginning`, 1587540271.65 for sunset2) in ticks of `unit`, scaled exactly from
+    /// its decimal digits. `None` if it does not fit.
+    pub fn first_fix_at_seconds(seconds: f64, unit: TimeUnit) -> Option<Self> {
+        crate::ticks::parse_ticks(&format!("{seconds}"), TimeUnit::S, unit)
+            .map(|first_fix_at| NmeaTimeBase::RelativeToFirstFix { first_fix_at })
+    }
+}
+
 /// Options of [`read_nmea`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NmeaOptions {

@@ -8,6 +8,7 @@ mod pose_csv;
 mod reference;
 mod track_csv;
 mod tum;
+mod with_metrics;
 
 use eventlab_core::{Place, TimeUnit};
 use eventlab_groundtruth::{MetricFrame, PositionTrack, TrackPositions};
