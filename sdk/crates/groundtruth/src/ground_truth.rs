@@ -16,6 +16,12 @@
 //! whose mid time is before the first or after the last track sample, or inside a gap longer
 //! than `max_gap_s` between two samples. They are counted in [`GtReport`].
 //!
+//! Cost: each place is located once (binary search on the track); the located query
+//! places are bucketed in a grid of tolerance-sized cells, so each reference place is
+//! compared only with the queries in the 3 x 3 cells around it. The matrix is allocated
+//! zeroed and only true cells are written; rows are filled in parallel and the result does
+//! not depend on the number of threads.
+//!
 //! Optional exclusions:
 //! - Opposite heading: the heading of a place is the direction of the track's displacement
 //!   over `window_s` centred on the place's time (clamped to the track). A pair whose headings

@@ -205,8 +205,8 @@ impl PositionTrack {
     }
 
     /// Position at `tau` track ticks after the first sample, linearly interpolated. `None`
-    /// outside `[first, last]` (never extrapolated) or inside a gap longer than `max_gap`
-    /// ticks between two samples.
+    /// outside `[first, last]` (never extrapolated) or strictly inside a gap longer than
+    /// `max_gap` ticks between two samples.
     pub(crate) fn sample(&self, tau: f64, max_gap: Option<f64>) -> Option<Sample> {
         let t0 = self.t[0];
         let rel = |i: usize| (self.t[i] - t0) as f64;
@@ -221,8 +221,10 @@ impl PositionTrack {
             .clamp(1, last.max(1));
         let (a, b) = if last == 0 { (0, 0) } else { (i - 1, i) };
         let span = rel(b) - rel(a);
+        // Exactly on a sample the position is known, whatever the gap next to it.
+        let on_sample = tau == rel(a) || tau == rel(b);
         if let Some(gap) = max_gap {
-            if span > gap {
+            if span > gap && !on_sample {
                 return None;
             }
         }
@@ -301,8 +303,17 @@ mod tests {
         );
         assert_eq!(tr.sample(-0.5, None), None);
         assert_eq!(tr.sample(300.5, None), None);
-        // The second segment is 200 ticks long: a 150-tick gap limit refuses it.
+        // The second segment is 200 ticks long: a 150-tick gap limit refuses it, except at
+        // its end samples.
         assert_eq!(tr.sample(250.0, Some(150.0)), None);
+        assert_eq!(
+            tr.sample(100.0, Some(150.0)),
+            Some(Sample::Metric([10.0, 0.0, 0.0]))
+        );
+        assert_eq!(
+            tr.sample(300.0, Some(150.0)),
+            Some(Sample::Metric([30.0, 0.0, 0.0]))
+        );
         assert!(tr.sample(50.0, Some(150.0)).is_some());
         let single = metric(vec![7], vec![3.0]);
         assert_eq!(
