@@ -1,0 +1,23 @@
+//! eventlab's built-in synthetic dataset: an event camera simulated along a procedural
+//! street, with several traverses of the same route and exact positions.
+//!
+//! Why it exists: users see eventlab work within a minute, offline, and the test suite gets
+//! realistic traverses with known ground truth. The pieces, in the order data flows:
+//! [`route`] (the road) → [`world`] and [`texture`] (what stands beside it) → [`motion`]
+//! (where the camera is, when) → [`render`] (log intensity per pixel) → [`sim`] (the DVS
+//! pixel model, as an [`eventlab_core::EventSource`]). [`params`] holds every parameter and
+//! the presets of the embedded `synthetic.yaml`.
+
+pub mod camera;
+pub mod fastmath;
+pub mod hash;
+pub mod motion;
+pub mod params;
+pub mod render;
+pub mod route;
+pub mod sim;
+pub mod texture;
+pub mod world;
+
+pub use params::{ParamsError, SyntheticConfig, TraverseParams};
+pub use sim::{EventCounts, Simulator};
