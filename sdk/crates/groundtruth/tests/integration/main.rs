@@ -6,6 +6,7 @@ mod knots;
 mod nmea;
 mod pose_csv;
 mod reference;
+mod robustness;
 mod track_csv;
 mod tum;
 mod with_metrics;
