@@ -111,6 +111,8 @@ fn main() {
                 k: 1,
                 optimistic: (i % 10) as f64 / 10.0,
                 pessimistic: 0.0,
+                hits_optimistic: None,
+                hits_pessimistic: None,
             }],
             pr_curve: (0..100)
                 .map(|j| PrPoint {
@@ -125,6 +127,7 @@ fn main() {
             n_query_with_match: None,
             matrix_file: Some("matrix.npy".into()),
             ground_truth_file: Some("gt.npy".into()),
+            ..Default::default()
         };
         let prov = Provenance {
             eventlab_version: "0".into(),

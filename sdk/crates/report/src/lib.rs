@@ -13,6 +13,8 @@
 //! The output folder is built beside its final place and swapped in atomically, like a run
 //! directory, so a reader never sees half a report.
 
+#![warn(missing_docs)]
+
 mod build;
 pub mod error;
 pub mod html;

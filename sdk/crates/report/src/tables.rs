@@ -101,6 +101,7 @@ pub fn summary(model: &Model) -> Table {
         stat_header(&mut header, &format!("R@{k}_pessimistic"));
     }
     stat_header(&mut header, "pr_auc");
+    stat_header(&mut header, "recall_at_100_precision");
     if model.has_slam {
         stat_header(&mut header, "ate_rmse_m");
     }
@@ -132,6 +133,16 @@ fn summary_row(model: &Model, g: &Group) -> Vec<Cell> {
         &mut row,
         MeanStd::of(&g.entries.iter().map(pr_auc).collect::<Vec<_>>()),
     );
+    let r100: Vec<f64> = g
+        .entries
+        .iter()
+        .map(|e| {
+            e.vpr
+                .and_then(|v| v.recall_at_100_precision)
+                .unwrap_or(f64::NAN)
+        })
+        .collect();
+    push_stats(&mut row, MeanStd::of(&r100));
     if model.has_slam {
         push_stats(
             &mut row,
@@ -152,7 +163,13 @@ pub fn runs(model: &Model) -> Table {
     for k in &model.ks {
         header.push(format!("R@{k}_pessimistic"));
     }
-    header.push("pr_auc".into());
+    header.extend(s(&[
+        "pr_auc",
+        "recall_at_100_precision",
+        "precision_at_100_recall",
+        "n_nan_scores",
+        "unavailable_reason",
+    ]));
     if model.has_slam {
         header.extend(s(&["ate_rmse_m", "alignment", "n_matched_poses"]));
     }
@@ -237,6 +254,19 @@ pub fn runs(model: &Model) -> Table {
                 }
             }
             row.push(Cell::Num(pr_auc(&e)));
+            row.push(e.vpr.and_then(|v| v.recall_at_100_precision).into());
+            row.push(e.vpr.and_then(|v| v.precision_at_100_recall).into());
+            row.push(
+                e.vpr
+                    .and_then(|v| v.n_nan_scores)
+                    .map_or(Cell::Empty, Cell::Int),
+            );
+            row.push(
+                e.vpr
+                    .and_then(|v| v.unavailable_reason.clone())
+                    .unwrap_or_default()
+                    .into(),
+            );
             if model.has_slam {
                 row.push(Cell::Num(ate(&e)));
                 row.push(e.slam.map_or(Cell::Empty, |s| {

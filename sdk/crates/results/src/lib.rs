@@ -12,6 +12,8 @@
 //! holding `record.json`, the matrices and ground truths (`.npy` + `.json` sidecars) and
 //! plots.
 
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod frame_params;
 pub mod layout;

@@ -46,6 +46,52 @@ pub struct VprMetrics {
     /// The ground-truth file inside the run directory (for example `gt_raw.npy`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground_truth_file: Option<String>,
+    /// Whether the matrix was scored as distances or similarities.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<eventlab_core::MatrixKind>,
+    /// NaN scores found in the matrix.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_nan_scores: Option<u64>,
+    /// Highest recall reached at 100 % precision.
+    #[serde(
+        default,
+        with = "crate::nan_null::option",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub recall_at_100_precision: Option<f64>,
+    /// Precision at 100 % recall (absent when recall 1 is never reached).
+    #[serde(
+        default,
+        with = "crate::nan_null::option",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub precision_at_100_recall: Option<f64>,
+    /// Why metrics are missing, when the metric code could not compute them (for example
+    /// no query has a true match).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unavailable_reason: Option<String>,
+}
+
+impl Default for VprMetrics {
+    /// No metrics: an empty name, no Recall@K, no PR points and an undefined (NaN) PR-AUC.
+    fn default() -> Self {
+        Self {
+            matrix: String::new(),
+            recall_at_k: Vec::new(),
+            pr_curve: Vec::new(),
+            pr_auc: f64::NAN,
+            n_ref: 0,
+            n_query: 0,
+            n_query_with_match: None,
+            matrix_file: None,
+            ground_truth_file: None,
+            kind: None,
+            n_nan_scores: None,
+            recall_at_100_precision: None,
+            precision_at_100_recall: None,
+            unavailable_reason: None,
+        }
+    }
 }
 
 impl VprMetrics {
@@ -70,6 +116,12 @@ pub struct RecallAtK {
     /// Recall@K with ties counted against the query; NaN when no query has a match.
     #[serde(with = "crate::nan_null")]
     pub pessimistic: f64,
+    /// Queries found under the optimistic policy (the numerator), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hits_optimistic: Option<usize>,
+    /// Queries found under the pessimistic policy, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hits_pessimistic: Option<usize>,
 }
 
 /// One point of a precision-recall curve.

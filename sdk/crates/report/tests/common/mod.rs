@@ -94,11 +94,15 @@ pub fn write(root: &Path, run: &FakeRun) -> std::path::PathBuf {
                 k: 1,
                 optimistic: run.r1,
                 pessimistic: run.r1 - 0.05,
+                hits_optimistic: None,
+                hits_pessimistic: None,
             },
             RecallAtK {
                 k: 5,
                 optimistic: run.r5,
                 pessimistic: run.r5,
+                hits_optimistic: None,
+                hits_pessimistic: None,
             },
         ],
         pr_curve: vec![
@@ -124,6 +128,7 @@ pub fn write(root: &Path, run: &FakeRun) -> std::path::PathBuf {
         n_query_with_match: Some(nq),
         matrix_file: Some("matrix_raw.npy".into()),
         ground_truth_file: Some("gt_raw.npy".into()),
+        ..Default::default()
     };
     let metrics = if run.failed {
         Metrics::default()

@@ -30,11 +30,15 @@ pub fn record(id: RunIdentity, r1: f64, seed: u64) -> RunRecord {
                     k: 1,
                     optimistic: r1,
                     pessimistic: r1 - 0.01,
+                    hits_optimistic: None,
+                    hits_pessimistic: None,
                 },
                 RecallAtK {
                     k: 5,
                     optimistic: f64::NAN,
                     pessimistic: f64::NAN,
+                    hits_optimistic: None,
+                    hits_pessimistic: None,
                 },
             ],
             pr_curve: vec![
@@ -55,6 +59,9 @@ pub fn record(id: RunIdentity, r1: f64, seed: u64) -> RunRecord {
             n_query_with_match: Some(2),
             matrix_file: Some("matrix_raw.npy".into()),
             ground_truth_file: Some("gt_raw.npy".into()),
+            kind: Some(eventlab_core::MatrixKind::Distance),
+            recall_at_100_precision: Some(0.25),
+            ..Default::default()
         }],
         slam: None,
     };
