@@ -331,3 +331,72 @@ fn h5py_lzf_file_matches_its_expected_values() {
     assert_eq!(i.layout, "eventlab_v0");
     assert_eq!(i.n_on, ev.p.iter().map(|&p| p as u64).sum::<u64>());
 }
+
+#[test]
+fn plugin_filter_that_is_not_installed_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dsec_blosc.h5");
+    let ev = random_stream(7, 2000, SENSOR);
+    {
+        let f = hdf5::File::create(&path).unwrap();
+        f.create_group("events").unwrap();
+        // Blosc (HDF5 filter 32001), as DSEC stores its events. The high-level crate
+        // refuses to add an absent filter, so the property list is made with the C API,
+        // marking the filter optional (libhdf5 then stores the chunks unfiltered).
+        fn blosc_dataset<T: hdf5::H5Type>(group: &hdf5::Group, name: &str, data: &[T]) {
+            use hdf5_sys::{h5d, h5p, h5z};
+            let dcpl = hdf5::plist::DatasetCreate::try_new().unwrap();
+            let ty = hdf5::Datatype::from_type::<T>().unwrap();
+            let space = hdf5::Dataspace::try_new(data.len()).unwrap();
+            let cname = std::ffi::CString::new(name).unwrap();
+            let id = hdf5::sync::sync(|| unsafe {
+                let chunk: [hdf5_sys::h5::hsize_t; 1] = [500];
+                assert!(h5p::H5Pset_chunk(dcpl.id(), 1, chunk.as_ptr()) >= 0);
+                let cd: [u32; 7] = [2, 2, 8, 0, 4, 1, 5];
+                assert!(
+                    h5p::H5Pset_filter(dcpl.id(), 32001, h5z::H5Z_FLAG_OPTIONAL, 7, cd.as_ptr())
+                        >= 0
+                );
+                h5d::H5Dcreate2(
+                    group.id(),
+                    cname.as_ptr(),
+                    ty.id(),
+                    space.id(),
+                    h5p::H5P_DEFAULT,
+                    dcpl.id(),
+                    h5p::H5P_DEFAULT,
+                )
+            });
+            assert!(id >= 0);
+            // SAFETY: `id` is a fresh dataset id that the wrapper takes ownership of.
+            let ds: hdf5::Dataset = unsafe { hdf5::from_id(id) }.unwrap();
+            ds.write_raw(data).unwrap();
+        }
+        let g = f.group("events").unwrap();
+        blosc_dataset(&g, "p", &ev.p);
+        blosc_dataset(&g, "t", &ev.t);
+        blosc_dataset(&g, "x", &ev.x);
+        blosc_dataset(&g, "y", &ev.y);
+        f.new_dataset::<i64>()
+            .create("t_offset")
+            .unwrap()
+            .write_scalar(&0i64)
+            .unwrap();
+    }
+    let e = EventReader::open(&path).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(
+            e,
+            EventsError::MissingFilter {
+                filter_id: 32001,
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("Blosc") && msg.contains("dsec_blosc.h5") && msg.contains("/events/t"),
+        "{msg}"
+    );
+}
