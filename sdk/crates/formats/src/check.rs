@@ -98,7 +98,11 @@ impl EventCheck {
         }
         self.last_t = Some(t);
         self.stats.events += 1;
-        out.push(t, x, y, p);
+        // Field pushes rather than EventChunk::push, which is not inlined across crates.
+        out.t.push(t);
+        out.x.push(x);
+        out.y.push(y);
+        out.p.push(p);
         Ok(())
     }
 

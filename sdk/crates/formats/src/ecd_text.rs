@@ -132,7 +132,7 @@ impl<R: BufRead + Send> EcdTextReader<R> {
         start: u64,
         out: &mut EventChunk,
     ) -> Result<(), FormatError> {
-        let mut it = fields_of(line);
+        let mut it = Fields { line, pos: 0 };
         let first = match it.next() {
             None => return Ok(()),
             Some(f) if f.starts_with(b"#") => return Ok(()),
@@ -214,6 +214,35 @@ impl<R: BufRead + Send> FormatReader for EcdTextReader<R> {
 /// The label used in errors for a member of an archive.
 pub(crate) fn member_label(archive: &Path, member: &str) -> PathBuf {
     PathBuf::from(format!("{}!{member}", archive.display()))
+}
+
+/// Whitespace-separated fields of a line, scanned byte by byte (the hot loop of this
+/// reader; `split().filter()` was twice as slow).
+struct Fields<'a> {
+    line: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Iterator for Fields<'a> {
+    type Item = &'a [u8];
+    #[inline]
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let l = self.line;
+        let mut i = self.pos;
+        while i < l.len() && l[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i == l.len() {
+            self.pos = i;
+            return None;
+        }
+        let start = i;
+        while i < l.len() && !l[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        self.pos = i;
+        Some(&l[start..i])
+    }
 }
 
 fn fields_of(line: &[u8]) -> impl Iterator<Item = &[u8]> {

@@ -50,7 +50,9 @@ fn damaged_samples_never_panic() {
         let name = Path::new(rel).file_name().unwrap();
         let target = dir.path().join(name);
         // Cuts: in the header region byte by byte, then spread over the file.
-        let mut cuts: Vec<usize> = (0..64).chain((1..24).map(|k| k * bytes.len() / 24)).collect();
+        let mut cuts: Vec<usize> = (0..64)
+            .chain((1..24).map(|k| k * bytes.len() / 24))
+            .collect();
         cuts.extend((0..8).map(|_| (rng.next() % bytes.len() as u64) as usize));
         for cut in cuts {
             std::fs::write(&target, &bytes[..cut]).unwrap();
