@@ -18,8 +18,9 @@ timebin: 1000
 # Diagonal sequence filter length (0 = no filtered matrix).
 sequence_length: 10
 # Seed of every random draw (weight initialisation, shuffling, rate coding); recorded in
-# the run's outputs. Upstream reseeds the rate coder with 50 before every frame.
-seed: 50
+# the run's outputs. null = the host's run seed (the library alone uses 50, the value
+# upstream reseeds its rate coder with before every frame).
+seed: null
 # Carry the membrane potentials from one query frame to the next, as upstream's sinabs
 # model does (it never resets its state between frames). false = reset per frame.
 carry_membrane: true

@@ -53,13 +53,33 @@ pub fn model_key(params: &LensParams, place_ids: &[u32], inputs_digest: &str) ->
         dims: p.dims,
         roi: p.roi,
         feature_multiplier: p.feature_multiplier,
-        seed: p.seed,
+        seed: p.seed(),
         epochs: [p.epoch_feat, p.epoch_out],
-        feature: [p.thr_l_feat, p.thr_h_feat, p.fire_l_feat, p.fire_h_feat, p.ip_rate_feat, p.stdp_rate_feat, p.f_exc, p.f_inh],
-        output: [p.thr_l_out, p.thr_h_out, p.fire_l_out, p.fire_h_out, p.ip_rate_out, p.stdp_rate_out, p.o_exc, p.o_inh],
+        feature: [
+            p.thr_l_feat,
+            p.thr_h_feat,
+            p.fire_l_feat,
+            p.fire_h_feat,
+            p.ip_rate_feat,
+            p.stdp_rate_feat,
+            p.f_exc,
+            p.f_inh,
+        ],
+        output: [
+            p.thr_l_out,
+            p.thr_h_out,
+            p.fire_l_out,
+            p.fire_h_out,
+            p.ip_rate_out,
+            p.stdp_rate_out,
+            p.o_exc,
+            p.o_inh,
+        ],
         place_ids,
     };
-    CacheKey::new("lens-model", CACHE_FORMAT).part("inputs_sha256", &inputs_digest).part("training", &key)
+    CacheKey::new("lens-model", CACHE_FORMAT)
+        .part("inputs_sha256", &inputs_digest)
+        .part("training", &key)
 }
 
 /// The files of one cache entry.
@@ -75,7 +95,10 @@ impl CacheEntry {
     /// The entry for `key` in `dir`.
     pub fn new(dir: &Path, key: &CacheKey) -> Self {
         let stem = format!("lens-{}", key.short());
-        Self { weights: dir.join(format!("{stem}.pth")), record: dir.join(format!("{stem}.json")) }
+        Self {
+            weights: dir.join(format!("{stem}.pth")),
+            record: dir.join(format!("{stem}.json")),
+        }
     }
 
     /// The cached model if present, readable and of the expected shape.
@@ -97,9 +120,15 @@ impl CacheEntry {
             "seed": seed,
             "format": "torch state dict (upstream LENS key names), float32",
         });
-        let text = serde_json::to_string_pretty(&record)
-            .map_err(|e| LensError::Cache { path: self.record.clone(), reason: e.to_string() })?;
-        eventlab_core::atomic::write_bytes(&self.record, text.as_bytes())
-            .map_err(|e| LensError::Cache { path: self.record.clone(), reason: e.to_string() })
+        let text = serde_json::to_string_pretty(&record).map_err(|e| LensError::Cache {
+            path: self.record.clone(),
+            reason: e.to_string(),
+        })?;
+        eventlab_core::atomic::write_bytes(&self.record, text.as_bytes()).map_err(|e| {
+            LensError::Cache {
+                path: self.record.clone(),
+                reason: e.to_string(),
+            }
+        })
     }
 }

@@ -11,7 +11,7 @@
 //! Layout: [`params`] (typed parameters, defaults in `lens.yaml`), [`preprocess`] (frames
 //! to input vectors), [`train`], [`simulate`] (inference), [`model`] and [`torch`] (weight
 //! files), [`sequence`] (diagonal filter with place ids), [`cache`] (trained models by key),
-//! [`pipeline`] (everything over `FrameAccess`). Upstream behaviour is `lens-vpr` 0.1.5,
+//! [`pipeline`] (everything over `FrameAccess`), [`plugin`] (the eventlab baseline). Upstream behaviour is `lens-vpr` 0.1.5,
 //! with 0.1.1's differences behind [`params::LensVersion`].
 
 pub mod cache;
@@ -29,4 +29,6 @@ pub mod train;
 pub use error::LensError;
 pub use model::LensModel;
 pub use params::{LensParams, LensVersion, Roi};
-pub use pipeline::{infer, obtain_model, run, sample_traverse, train_on, LensOutput, ModelSource, SampledTraverse};
+pub use pipeline::{
+    infer, obtain_model, run, sample_traverse, train_on, LensOutput, ModelSource, SampledTraverse,
+};

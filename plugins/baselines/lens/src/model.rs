@@ -40,18 +40,36 @@ pub struct LensModel {
 impl LensModel {
     /// Upstream's file name for this model: `{reference}_LENS_IN{input}_FN{feature}_DB{places}.pth`.
     pub fn upstream_file_name(&self, reference: &str) -> String {
-        format!("{reference}_LENS_IN{}_FN{}_DB{}.pth", self.n_input, self.n_feature, self.n_output)
+        format!(
+            "{reference}_LENS_IN{}_FN{}_DB{}.pth",
+            self.n_input, self.n_feature, self.n_output
+        )
     }
 
     /// The model in a state dict (upstream key names and order).
     pub fn to_state_dict(&self) -> StateDict {
-        let t = |shape: Vec<usize>, data: &[f32]| Tensor { shape, data: data.to_vec() };
+        let t = |shape: Vec<usize>, data: &[f32]| Tensor {
+            shape,
+            data: data.to_vec(),
+        };
         StateDict {
             entries: vec![
-                (KEY_FEATURE_THR.into(), t(vec![1, self.n_feature], &self.thr_feature)),
-                (KEY_FEATURE_W.into(), t(vec![self.n_feature, self.n_input], &self.w_feature)),
-                (KEY_OUTPUT_THR.into(), t(vec![1, self.n_output], &self.thr_output)),
-                (KEY_OUTPUT_W.into(), t(vec![self.n_output, self.n_feature], &self.w_output)),
+                (
+                    KEY_FEATURE_THR.into(),
+                    t(vec![1, self.n_feature], &self.thr_feature),
+                ),
+                (
+                    KEY_FEATURE_W.into(),
+                    t(vec![self.n_feature, self.n_input], &self.w_feature),
+                ),
+                (
+                    KEY_OUTPUT_THR.into(),
+                    t(vec![1, self.n_output], &self.thr_output),
+                ),
+                (
+                    KEY_OUTPUT_W.into(),
+                    t(vec![self.n_output, self.n_feature], &self.w_output),
+                ),
             ],
         }
     }
@@ -63,11 +81,15 @@ impl LensModel {
         let matrix = |key: &str| -> Result<(usize, usize, Vec<f32>), WeightFault> {
             let t = sd.get(key).ok_or_else(|| {
                 let have: Vec<&str> = sd.entries.iter().map(|(n, _)| n.as_str()).collect();
-                fmt(format!("no tensor {key:?} (the file has {have:?}); is this a LENS model?"))
+                fmt(format!(
+                    "no tensor {key:?} (the file has {have:?}); is this a LENS model?"
+                ))
             })?;
             match t.shape.as_slice() {
                 [rows, cols] => Ok((*rows, *cols, t.data.clone())),
-                other => Err(fmt(format!("{key} has shape {other:?}, expected 2 dimensions"))),
+                other => Err(fmt(format!(
+                    "{key} has shape {other:?}, expected 2 dimensions"
+                ))),
             }
         };
         let (n_feature, n_input, w_feature) = matrix(KEY_FEATURE_W)?;
@@ -81,7 +103,10 @@ impl LensModel {
             match sd.get(key) {
                 None => Ok(vec![0.0; n]),
                 Some(t) if t.data.len() == n => Ok(t.data.clone()),
-                Some(t) => Err(fmt(format!("{key} has shape {:?}, expected [1, {n}]", t.shape))),
+                Some(t) => Err(fmt(format!(
+                    "{key} has shape {:?}, expected [1, {n}]",
+                    t.shape
+                ))),
             }
         };
         let model = Self {
@@ -93,8 +118,15 @@ impl LensModel {
             w_output,
             thr_output: thr(KEY_OUTPUT_THR, n_output)?,
         };
-        if let Some(bad) = model.w_feature.iter().chain(&model.w_output).find(|v| !v.is_finite()) {
-            return Err(fmt(format!("the weights contain a non-finite value ({bad})")));
+        if let Some(bad) = model
+            .w_feature
+            .iter()
+            .chain(&model.w_output)
+            .find(|v| !v.is_finite())
+        {
+            return Err(fmt(format!(
+                "the weights contain a non-finite value ({bad})"
+            )));
         }
         Ok(model)
     }
@@ -102,13 +134,17 @@ impl LensModel {
     /// Loads an upstream (or our) `.pth` file.
     pub fn load(path: &Path) -> Result<Self, WeightFileError> {
         let sd = torch::read_state_dict(path)?;
-        Self::from_state_dict(&sd).map_err(|fault| WeightFileError { path: path.to_path_buf(), fault })
+        Self::from_state_dict(&sd).map_err(|fault| WeightFileError {
+            path: path.to_path_buf(),
+            fault,
+        })
     }
 
     /// Saves in upstream's format (readable by `torch.load` and LENS), atomically.
     pub fn save(&self, path: &Path) -> Result<(), WeightFileError> {
         let sd = self.to_state_dict();
-        let entries: Vec<(&str, &Tensor)> = sd.entries.iter().map(|(n, t)| (n.as_str(), t)).collect();
+        let entries: Vec<(&str, &Tensor)> =
+            sd.entries.iter().map(|(n, t)| (n.as_str(), t)).collect();
         torch::write_state_dict(path, &entries)
     }
 }

@@ -37,12 +37,19 @@ pub fn sample_traverse(
     if frames.is_empty() {
         return Err(LensError::EmptyTraverse(traverse));
     }
-    let grid = SamplingGrid::new(frames.sensor(), params).map_err(|source| LensError::Grid { traverse, source })?;
+    let grid = SamplingGrid::new(frames.sensor(), params)
+        .map_err(|source| LensError::Grid { traverse, source })?;
     let mut buf = Vec::new();
     let mut place_ids = Vec::with_capacity(frames.len());
     let mut pixels = Vec::with_capacity(frames.len());
     for i in 0..frames.len() {
-        frames.read_summed(i, &mut buf).map_err(|source| LensError::Frames { traverse, frame: i, source })?;
+        frames
+            .read_summed(i, &mut buf)
+            .map_err(|source| LensError::Frames {
+                traverse,
+                frame: i,
+                source,
+            })?;
         if buf.len() != frames.sensor().pixels() {
             return Err(LensError::Frames {
                 traverse,
@@ -60,7 +67,11 @@ pub fn sample_traverse(
         pixels.push(s);
         place_ids.push(frames.place(i).id);
     }
-    Ok(SampledTraverse { place_ids, pixels, grid })
+    Ok(SampledTraverse {
+        place_ids,
+        pixels,
+        grid,
+    })
 }
 
 /// Feature layer size: upstream's `int(input × feature_multiplier)`.
@@ -112,7 +123,7 @@ pub fn train_on(reference: &SampledTraverse, params: &LensParams) -> Result<Lens
     }
     let inputs: Vec<Vec<f32>> = reference.pixels.iter().map(|p| training_input(p)).collect();
     let config = training_config(params, n_input, reference.pixels.len());
-    let mut rng = Rng::new(params.seed, STREAM_TRAINING);
+    let mut rng = Rng::new(params.seed(), STREAM_TRAINING);
     Ok(train(&inputs, &config, &mut rng))
 }
 
@@ -145,16 +156,28 @@ pub fn obtain_model(
         return Ok((model, ModelSource::File(path.clone())));
     }
     let Some(dir) = cache_dir else {
-        return Ok((train_on(reference, params)?, ModelSource::Trained { cached: None }));
+        return Ok((
+            train_on(reference, params)?,
+            ModelSource::Trained { cached: None },
+        ));
     };
-    let key = model_key(params, &reference.place_ids, &inputs_digest(&reference.pixels));
+    let key = model_key(
+        params,
+        &reference.place_ids,
+        &inputs_digest(&reference.pixels),
+    );
     let entry = CacheEntry::new(dir, &key);
     if let Some(model) = entry.load(n_input, feature_size(n_input, params), n_places) {
         return Ok((model, ModelSource::Cache(entry.weights)));
     }
     let model = train_on(reference, params)?;
-    entry.store(&model, &key, params.seed)?;
-    Ok((model, ModelSource::Trained { cached: Some(entry.weights) }))
+    entry.store(&model, &key, params.seed())?;
+    Ok((
+        model,
+        ModelSource::Trained {
+            cached: Some(entry.weights),
+        },
+    ))
 }
 
 fn check_fits(model: &LensModel, n_input: usize, n_places: usize) -> Result<(), LensError> {
@@ -182,15 +205,22 @@ pub fn infer(
     params: &LensParams,
 ) -> Result<ScoreMatrix, LensError> {
     check_fits(model, query.grid.n_inputs(), ref_place_ids.len())?;
-    let coder = RateCoder::new(params.seed, params.timebin as usize, model.n_input);
-    let probs: Vec<Vec<f32>> = query.pixels.iter().map(|p| spike_probabilities(p)).collect();
+    let coder = RateCoder::new(params.seed(), params.timebin as usize, model.n_input);
+    let probs: Vec<Vec<f32>> = query
+        .pixels
+        .iter()
+        .map(|p| spike_probabilities(p))
+        .collect();
     let columns: Vec<Vec<f32>> = if params.carry_membrane {
         // Upstream's state carries over from frame to frame: strictly sequential.
         let mut net = IafNetwork::new(model);
         probs.iter().map(|p| net.run(p, &coder)).collect()
     } else {
         let net = IafNetwork::new(model);
-        probs.par_iter().map(|p| net.clone().run(p, &coder)).collect()
+        probs
+            .par_iter()
+            .map(|p| net.clone().run(p, &coder))
+            .collect()
     };
     let (n_ref, n_query) = (model.n_output, columns.len());
     let mut data = vec![0.0f32; n_ref * n_query];
@@ -234,6 +264,16 @@ pub fn run(
     let (model, source) = obtain_model(&reference, params, cache_dir)?;
     let raw = infer(&model, &query, &reference.place_ids, params)?;
     let l = params.sequence_length;
-    let sequence = if l > 0 { Some(lens_sequence_filter(&raw, l, params.version)?) } else { None };
-    Ok(LensOutput { raw, sequence, model, source, seed: params.seed })
+    let sequence = if l > 0 {
+        Some(lens_sequence_filter(&raw, l, params.version)?)
+    } else {
+        None
+    };
+    Ok(LensOutput {
+        raw,
+        sequence,
+        model,
+        source,
+        seed: params.seed(),
+    })
 }

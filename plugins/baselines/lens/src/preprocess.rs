@@ -57,10 +57,19 @@ pub fn best_kernel_0_1_5(input: usize, target: usize) -> (usize, usize) {
 impl SamplingGrid {
     /// The grid for frames of `sensor` under `params` (ROI defaults to the whole frame).
     pub fn new(sensor: SensorSize, params: &LensParams) -> Result<Self, GridError> {
-        let roi = params.roi.unwrap_or(Roi { x: 0, y: 0, width: sensor.width, height: sensor.height });
+        let roi = params.roi.unwrap_or(Roi {
+            x: 0,
+            y: 0,
+            width: sensor.width,
+            height: sensor.height,
+        });
         let right = usize::from(roi.x) + usize::from(roi.width);
         let bottom = usize::from(roi.y) + usize::from(roi.height);
-        if roi.width == 0 || roi.height == 0 || right > usize::from(sensor.width) || bottom > usize::from(sensor.height) {
+        if roi.width == 0
+            || roi.height == 0
+            || right > usize::from(sensor.width)
+            || bottom > usize::from(sensor.height)
+        {
             return Err(GridError(format!(
                 "roi {}x{} at ({}, {}) does not lie inside the {sensor} frames",
                 roi.width, roi.height, roi.x, roi.y
@@ -93,7 +102,13 @@ impl SamplingGrid {
                 }
             }
         }
-        Ok(Self { roi, kernel, offset, out, sensor_width: usize::from(sensor.width) })
+        Ok(Self {
+            roi,
+            kernel,
+            offset,
+            out,
+            sensor_width: usize::from(sensor.width),
+        })
     }
 
     /// Number of sampled pixels (the network's input size).
@@ -120,7 +135,10 @@ impl SamplingGrid {
 /// to `[0, 255]` (skipped when the mean is 0 or 1, where upstream's `math.log` or division
 /// raises), then `x/255`.
 pub fn training_input(sampled: &[u8]) -> Vec<f32> {
-    let x: Vec<f32> = sampled.iter().map(|&v| (f32::from(v) / 255.0) * 255.0).collect();
+    let x: Vec<f32> = sampled
+        .iter()
+        .map(|&v| (f32::from(v) / 255.0) * 255.0)
+        .collect();
     let mean = (x.iter().map(|&v| f64::from(v)).sum::<f64>() / x.len().max(1) as f64) as f32;
     let corrected: Vec<f32> = if mean == 0.0 || mean == 1.0 || x.is_empty() {
         x
@@ -141,23 +159,43 @@ mod tests {
     use super::*;
 
     fn params(version: LensVersion, dims: [u16; 2]) -> LensParams {
-        LensParams { version, dims, ..LensParams::default() }
+        LensParams {
+            version,
+            dims,
+            ..LensParams::default()
+        }
     }
 
     #[test]
     fn kernels_match_upstream_rules() {
         // 0.1.5: 80x80 -> 10x10 uses k = 8 and pixel (4, 4); 0.1.1 pixel (3, 3).
-        let g = SamplingGrid::new(SensorSize::new(80, 80), &params(LensVersion::V0_1_5, [10, 10])).unwrap();
+        let g = SamplingGrid::new(
+            SensorSize::new(80, 80),
+            &params(LensVersion::V0_1_5, [10, 10]),
+        )
+        .unwrap();
         assert_eq!((g.kernel, g.offset, g.out), ([8, 8], [4, 4], [10, 10]));
-        let g = SamplingGrid::new(SensorSize::new(80, 80), &params(LensVersion::V0_1_1, [10, 10])).unwrap();
+        let g = SamplingGrid::new(
+            SensorSize::new(80, 80),
+            &params(LensVersion::V0_1_1, [10, 10]),
+        )
+        .unwrap();
         assert_eq!((g.kernel, g.offset, g.out), ([8, 8], [3, 3], [10, 10]));
         // DAVIS346 (346x260) -> 28x28: k = (9, 12) by both rules.
-        let g = SamplingGrid::new(SensorSize::new(346, 260), &params(LensVersion::V0_1_5, [28, 28])).unwrap();
+        let g = SamplingGrid::new(
+            SensorSize::new(346, 260),
+            &params(LensVersion::V0_1_5, [28, 28]),
+        )
+        .unwrap();
         assert_eq!((g.kernel, g.out), ([9, 12], [28, 28]));
         // 0.1.5 picks the closest output: 100 -> 30 gives k = 3 (33), not 4 (25).
         assert_eq!(best_kernel_0_1_5(100, 30), (3, 33));
         // Python's kernel[-1] for k = 1.
-        let g = SamplingGrid::new(SensorSize::new(10, 10), &params(LensVersion::V0_1_1, [10, 10])).unwrap();
+        let g = SamplingGrid::new(
+            SensorSize::new(10, 10),
+            &params(LensVersion::V0_1_1, [10, 10]),
+        )
+        .unwrap();
         assert_eq!(g.offset, [0, 0]);
     }
 
@@ -170,12 +208,28 @@ mod tests {
         g.sample(&frame, &mut out);
         // k = 2, pixel (1, 1) of each block: indices 5, 7, 13, 15.
         assert_eq!(out, vec![150, 210, 255, 255]);
-        let roi = Roi { x: 2, y: 0, width: 2, height: 2 };
-        let p = LensParams { roi: Some(roi), ..params(LensVersion::V0_1_5, [1, 1]) };
+        let roi = Roi {
+            x: 2,
+            y: 0,
+            width: 2,
+            height: 2,
+        };
+        let p = LensParams {
+            roi: Some(roi),
+            ..params(LensVersion::V0_1_5, [1, 1])
+        };
         let g = SamplingGrid::new(sensor, &p).unwrap();
         g.sample(&frame, &mut out);
         assert_eq!(out, vec![210]);
-        let bad = LensParams { roi: Some(Roi { x: 3, y: 0, width: 2, height: 2 }), ..p };
+        let bad = LensParams {
+            roi: Some(Roi {
+                x: 3,
+                y: 0,
+                width: 2,
+                height: 2,
+            }),
+            ..p
+        };
         assert!(SamplingGrid::new(sensor, &bad).is_err());
     }
 
@@ -187,7 +241,15 @@ mod tests {
             assert!((v - raw.powf(gamma).min(255.0) / 255.0).abs() < 1e-6);
         }
         // Mean below 1: gamma < 0, zero pixels become inf and clip to 1.
-        assert_eq!(training_input(&[0, 0, 0, 3]), vec![1.0, 1.0, 1.0, 3f32.powf((127.5f64.ln() / 0.75f64.ln()) as f32) / 255.0]);
+        assert_eq!(
+            training_input(&[0, 0, 0, 3]),
+            vec![
+                1.0,
+                1.0,
+                1.0,
+                3f32.powf((127.5f64.ln() / 0.75f64.ln()) as f32) / 255.0
+            ]
+        );
         // Mean 0 and mean 1 skip the correction.
         assert_eq!(training_input(&[0, 0]), vec![0.0, 0.0]);
         assert_eq!(training_input(&[1, 1]), vec![1.0 / 255.0, 1.0 / 255.0]);

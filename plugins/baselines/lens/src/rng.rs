@@ -84,7 +84,10 @@ mod tests {
         let z: Vec<f64> = (0..n).map(|_| r.standard_normal()).collect();
         let mean = z.iter().sum::<f64>() / n as f64;
         let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
-        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+            "{mean} {var}"
+        );
         let u: Vec<f32> = (0..n).map(|_| r.uniform_f32()).collect();
         assert!(u.iter().all(|&v| (0.0..1.0).contains(&v)));
         let mut p: Vec<usize> = (0..10).collect();

@@ -29,7 +29,11 @@ impl RateCoder {
     pub fn new(seed: u64, timebin: usize, n_input: usize) -> Self {
         let mut rng = Rng::new(seed, STREAM_ENCODING);
         let field = (0..timebin * n_input).map(|_| rng.uniform_f32()).collect();
-        Self { timebin, n_input, field }
+        Self {
+            timebin,
+            n_input,
+            field,
+        }
     }
 
     /// Number of simulation steps.
@@ -41,7 +45,13 @@ impl RateCoder {
     pub fn active(&self, t: usize, p: &[f32], out: &mut Vec<usize>) {
         out.clear();
         let row = &self.field[t * self.n_input..(t + 1) * self.n_input];
-        out.extend(row.iter().zip(p).enumerate().filter(|(_, (u, p))| u < p).map(|(i, _)| i));
+        out.extend(
+            row.iter()
+                .zip(p)
+                .enumerate()
+                .filter(|(_, (u, p))| u < p)
+                .map(|(i, _)| i),
+        );
     }
 }
 
@@ -161,6 +171,9 @@ mod tests {
         }
         assert_eq!(counts[0], 0);
         assert_eq!(counts[2], 2000);
-        assert!((counts[1] as f64 / 2000.0 - 0.25).abs() < 0.03, "{counts:?}");
+        assert!(
+            (counts[1] as f64 / 2000.0 - 0.25).abs() < 0.03,
+            "{counts:?}"
+        );
     }
 }

@@ -93,18 +93,25 @@ impl Layer {
     pub fn new(config: LayerConfig, rng: &mut Rng) -> Self {
         let (n_in, n_out) = (config.n_in, config.n_out);
         let (tl, th) = config.thr_range;
-        let thr = (0..n_out).map(|_| (tl + (th - tl) * f64::from(rng.uniform_f32())) as f32).collect();
+        let thr = (0..n_out)
+            .map(|_| (tl + (th - tl) * f64::from(rng.uniform_f32())) as f32)
+            .collect();
         let (fl, fh) = config.fire_range;
         let fire: Vec<f32> = if fl == 0.0 && fh == 0.0 {
             vec![0.0; n_out]
         } else {
             let step = (fh - fl) / n_out as f64;
-            (0..n_out).map(|i| (fl + step * (i + 1) as f64) as f32).collect()
+            (0..n_out)
+                .map(|i| (fl + step * (i + 1) as f64) as f32)
+                .collect()
         };
         let exc = signed_weights(rng, n_out, n_in, true, config.p_exc);
         let inh = signed_weights(rng, n_out, n_in, false, config.p_inh);
         let w: Vec<f32> = exc.iter().zip(&inh).map(|(a, b)| a + b).collect();
-        let sign: Vec<i8> = w.iter().map(|&v| (v > 0.0) as i8 - (v < 0.0) as i8).collect();
+        let sign: Vec<i8> = w
+            .iter()
+            .map(|&v| (v > 0.0) as i8 - (v < 0.0) as i8)
+            .collect();
         Self {
             has_rate: fire[0] > 0.0,
             has_weights: sign.iter().any(|&s| s != 0),
@@ -196,7 +203,13 @@ impl Layer {
 
     /// Trains on `inputs` for `epochs` (a fresh shuffle per epoch; sample `k` is forced
     /// towards output `k`), annealing the rates every 10 steps over `T = n × epochs`.
-    pub fn train(&mut self, inputs: &[Vec<f32>], epochs: u32, prev_fire: Option<&[f32]>, rng: &mut Rng) {
+    pub fn train(
+        &mut self,
+        inputs: &[Vec<f32>],
+        epochs: u32,
+        prev_fire: Option<&[f32]>,
+        rng: &mut Rng,
+    ) {
         let total = inputs.len() as u64 * u64::from(epochs);
         let init_stdp = self.config.stdp_rate as f32;
         let init_ip = init_stdp * 2.0;
@@ -277,6 +290,100 @@ mod tests {
         assert_eq!(dot(&a, &b), naive);
     }
 
+    fn tiny(n_in: usize, n_out: usize, w: Vec<f32>, forcing: bool) -> Layer {
+        let cfg = LayerConfig {
+            n_in,
+            n_out,
+            thr_range: (0.0, 0.0),
+            fire_range: (0.4, 0.6),
+            ip_rate: 0.02,
+            stdp_rate: 0.01,
+            p_exc: 1.0,
+            p_inh: 1.0,
+            spike_forcing: forcing,
+        };
+        let mut l = Layer::new(cfg, &mut Rng::new(1, 1));
+        l.sign = w
+            .iter()
+            .map(|&v| (v > 0.0) as i8 - (v < 0.0) as i8)
+            .collect();
+        l.has_weights = true;
+        l.w = w;
+        l
+    }
+
+    /// One step of each rule, recomputed entry by entry from UPSTREAM.md MM1.4.
+    #[test]
+    fn one_stdp_step_matches_the_rule() {
+        let w0 = vec![0.5f32, -0.25, 0.0, 0.75, 0.5, -0.5];
+        let mut l = tiny(3, 2, w0.clone(), false);
+        l.thr = vec![0.1, 0.2];
+        let (fire, eta, eta_ip) = (l.fire.clone(), l.eta_stdp, l.eta_ip);
+        let pre = [1.0f32, 0.5, 0.0];
+        l.step(&pre, 0, None);
+        for j in 0..2 {
+            let row = &w0[j * 3..j * 3 + 3];
+            let noclp = row[0] * pre[0] + row[1] * pre[1] + row[2] * pre[2];
+            let post = (noclp - [0.1f32, 0.2][j]).clamp(0.0, 1.0);
+            for i in 0..3 {
+                let mut w = row[i];
+                if pre[i] > 0.0 && post > 0.0 {
+                    if w > 0.0 {
+                        w += (0.5 - post) * eta;
+                    } else if w < 0.0 {
+                        w -= (0.5 - post) * eta;
+                    }
+                }
+                if w0[j * 3 + i] > 0.0 {
+                    w = w.clamp(1e-6, 10.0);
+                } else if w0[j * 3 + i] < 0.0 {
+                    w = w.clamp(-10.0, -1e-6);
+                }
+                w += ((noclp * w.min(0.0)) * eta) * 50.0;
+                assert_eq!(l.w[j * 3 + i], w, "w[{j}][{i}]");
+            }
+            // The feature layer's target stays 0: ITP only lowers thresholds, floored at 0.
+            let thr = ([0.1f32, 0.2][j] + eta_ip * (0.0 - fire[j])).max(0.0);
+            assert_eq!(l.thr[j], thr);
+        }
+        assert_eq!(l.w[2], 0.0, "a missing synapse stays missing");
+    }
+
+    #[test]
+    fn one_spike_forcing_step_matches_the_rule() {
+        let w0 = vec![0.25f32, -0.5, 0.125, 0.5, -0.25, -0.125];
+        let mut l = tiny(2, 3, w0.clone(), true);
+        l.thr = vec![0.0, 0.1, 0.3];
+        l.fire = vec![0.5; 3];
+        let (eta, eta_ip) = (l.eta_stdp, l.eta_ip);
+        let pre = [0.5f32, 1.0];
+        let prev_fire = [0.4f32, 0.5];
+        let label = 1;
+        l.step(&pre, label, Some(&prev_fire));
+        for j in 0..3 {
+            let row = &w0[j * 2..j * 2 + 2];
+            let noclp = row[0] * pre[0] + row[1] * pre[1];
+            let post = (noclp - [0.0f32, 0.1, 0.3][j]).clamp(0.0, 1.0);
+            let target = if j == label { 0.5f32 } else { 0.0 };
+            let xdiff = (target - post).clamp(0.0, 1.0);
+            for i in 0..2 {
+                // Both signs move by +eta·(pre/fire)·xdiff, then clamp, then homeostasis.
+                let mut w = row[i] + ((pre[i] / prev_fire[i]) * xdiff) * eta;
+                w = if row[i] > 0.0 {
+                    w.clamp(1e-6, 10.0)
+                } else {
+                    w.clamp(-10.0, -1e-6)
+                };
+                w += ((noclp * w.min(0.0)) * eta) * 50.0;
+                assert_eq!(l.w[j * 2 + i], w, "w[{j}][{i}]");
+            }
+            let thr = ([0.0f32, 0.1, 0.3][j] + eta_ip * (target - 0.5)).max(0.0);
+            assert_eq!(l.thr[j], thr, "thr[{j}]");
+        }
+        // Only the forced neuron gets xdiff > 0; its weights moved.
+        assert_ne!(l.w[2], w0[2]);
+    }
+
     #[test]
     fn initial_weights_follow_addweights() {
         let cfg = LayerConfig {
@@ -296,6 +403,9 @@ mod tests {
         let pos = l.sign.iter().filter(|&&s| s > 0).count() as f64 / 2000.0;
         let neg = l.sign.iter().filter(|&&s| s < 0).count() as f64 / 2000.0;
         // About p_exc·(1 − p_inh) + overlaps won by the excitatory side, and vice versa.
-        assert!(pos > 0.1 && pos < 0.45 && neg > 0.45 && neg < 0.85, "{pos} {neg}");
+        assert!(
+            pos > 0.1 && pos < 0.45 && neg > 0.45 && neg < 0.85,
+            "{pos} {neg}"
+        );
     }
 }

@@ -9,6 +9,6 @@ pub mod state_dict;
 pub mod zip;
 
 pub use state_dict::{
-    encode_state_dict, parse_state_dict, read_state_dict, write_state_dict, StateDict, Tensor, WeightFault,
-    WeightFileError,
+    encode_state_dict, parse_state_dict, read_state_dict, write_state_dict, StateDict, Tensor,
+    WeightFault, WeightFileError,
 };

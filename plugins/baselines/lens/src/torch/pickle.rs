@@ -148,14 +148,27 @@ struct Machine<'a> {
 
 /// Unpickles `data`.
 pub fn unpickle(data: &[u8]) -> Result<Unpickled, PickleError> {
-    let mut m = Machine { data, pos: 0, op_at: 0, stack: Vec::new(), memo: HashMap::new(), arena: Vec::new() };
+    let mut m = Machine {
+        data,
+        pos: 0,
+        op_at: 0,
+        stack: Vec::new(),
+        memo: HashMap::new(),
+        arena: Vec::new(),
+    };
     let root = m.run()?;
-    Ok(Unpickled { root, arena: m.arena })
+    Ok(Unpickled {
+        root,
+        arena: m.arena,
+    })
 }
 
 impl Machine<'_> {
     fn fail<T>(&self, reason: impl Into<String>) -> Result<T, PickleError> {
-        Err(PickleError { offset: self.op_at as u64, reason: reason.into() })
+        Err(PickleError {
+            offset: self.op_at as u64,
+            reason: reason.into(),
+        })
     }
 
     fn take(&mut self, n: usize) -> Result<&[u8], PickleError> {
@@ -166,7 +179,9 @@ impl Machine<'_> {
                 self.pos = end;
                 Ok(s)
             }
-            None => self.fail(format!("operand of {n} bytes runs past the end of the pickle")),
+            None => self.fail(format!(
+                "operand of {n} bytes runs past the end of the pickle"
+            )),
         }
     }
 
@@ -226,7 +241,10 @@ impl Machine<'_> {
     fn top(&mut self) -> Result<&mut Value, PickleError> {
         match self.stack.last_mut() {
             Some(Slot::V(v)) => Ok(v),
-            _ => Err(PickleError { offset: self.op_at as u64, reason: "expected a value on the stack".into() }),
+            _ => Err(PickleError {
+                offset: self.op_at as u64,
+                reason: "expected a value on the stack".into(),
+            }),
         }
     }
     fn pop_to_mark(&mut self) -> Result<Vec<Value>, PickleError> {
@@ -310,7 +328,9 @@ impl Machine<'_> {
                 0x80 => {
                     let proto = self.u8()?;
                     if proto > 5 {
-                        return self.fail(format!("pickle protocol {proto} is not supported (at most 5)"));
+                        return self.fail(format!(
+                            "pickle protocol {proto} is not supported (at most 5)"
+                        ));
                     }
                 }
                 0x95 => {
@@ -389,7 +409,11 @@ impl Machine<'_> {
                         return self.fail(format!("LONG1 of {n} bytes does not fit in 64 bits"));
                     }
                     let b = self.take(n)?;
-                    let mut a = if b.last().is_some_and(|&x| x & 0x80 != 0) { [0xFF; 8] } else { [0; 8] };
+                    let mut a = if b.last().is_some_and(|&x| x & 0x80 != 0) {
+                        [0xFF; 8]
+                    } else {
+                        [0; 8]
+                    };
                     a[..n].copy_from_slice(b);
                     self.push(Value::Int(i64::from_le_bytes(a)));
                 }
@@ -444,7 +468,9 @@ impl Machine<'_> {
                     let name = self.pop()?;
                     let module = self.pop()?;
                     match (module, name) {
-                        (Value::Str(module), Value::Str(name)) => self.push(Value::Global { module, name }),
+                        (Value::Str(module), Value::Str(name)) => {
+                            self.push(Value::Global { module, name })
+                        }
                         _ => return self.fail("STACK_GLOBAL needs two strings"),
                     }
                 }
@@ -501,11 +527,9 @@ impl Machine<'_> {
                         }
                     }
                 }
-                other => {
-                    return self.fail(format!(
-                        "unsupported pickle opcode 0x{other:02x} (a torch state dict does not need it)"
-                    ))
-                }
+                other => return self.fail(format!(
+                    "unsupported pickle opcode 0x{other:02x} (a torch state dict does not need it)"
+                )),
             }
         }
     }
@@ -527,7 +551,11 @@ impl Machine<'_> {
                 if *numel < 0 {
                     return self.fail("negative storage size");
                 }
-                Ok(Value::Storage(StorageRef { dtype, key: key.clone(), numel: *numel as u64 }))
+                Ok(Value::Storage(StorageRef {
+                    dtype,
+                    key: key.clone(),
+                    numel: *numel as u64,
+                }))
             }
             _ => self.fail(format!("unsupported persistent id {items:?}")),
         }
@@ -581,7 +609,10 @@ mod tests {
         let u = unpickle(p).unwrap();
         let Value::Tuple(t) = &u.root else { panic!() };
         assert_eq!(t[0], t[1]);
-        assert_eq!(u.dict_items(&t[0]).unwrap(), &[(Value::Str("a".into()), Value::Int(1))]);
+        assert_eq!(
+            u.dict_items(&t[0]).unwrap(),
+            &[(Value::Str("a".into()), Value::Int(1))]
+        );
     }
 
     #[test]
@@ -590,7 +621,13 @@ mod tests {
         let u = unpickle(p).unwrap();
         assert_eq!(
             u.root,
-            Value::Tuple(vec![Value::Int(255), Value::Int(256), Value::Int(-2), Value::Int(-32768), Value::Float(1.0)])
+            Value::Tuple(vec![
+                Value::Int(255),
+                Value::Int(256),
+                Value::Int(-2),
+                Value::Int(-32768),
+                Value::Float(1.0)
+            ])
         );
     }
 
@@ -604,8 +641,14 @@ mod tests {
 
     #[test]
     fn truncation_and_unknown_opcodes_are_errors() {
-        assert!(unpickle(b"\x80\x02X\x10\x00\x00\x00ab").unwrap_err().reason.contains("past the end"));
-        assert!(unpickle(b"\x80\x02K\x01").unwrap_err().reason.contains("without STOP"));
+        assert!(unpickle(b"\x80\x02X\x10\x00\x00\x00ab")
+            .unwrap_err()
+            .reason
+            .contains("past the end"));
+        assert!(unpickle(b"\x80\x02K\x01")
+            .unwrap_err()
+            .reason
+            .contains("without STOP"));
         let e = unpickle(b"\x80\x02\xff.").unwrap_err();
         assert_eq!(e.offset, 2);
         assert!(e.reason.contains("0xff"));

@@ -27,7 +27,10 @@ impl Tensor {
     pub fn new(shape: Vec<usize>, data: Vec<f32>) -> Result<Self, String> {
         let n: usize = shape.iter().product();
         if n != data.len() {
-            return Err(format!("shape {shape:?} needs {n} elements, got {}", data.len()));
+            return Err(format!(
+                "shape {shape:?} needs {n} elements, got {}",
+                data.len()
+            ));
         }
         Ok(Self { shape, data })
     }
@@ -81,7 +84,10 @@ pub struct WeightFileError {
 
 /// Reads the state dict in `path`.
 pub fn read_state_dict(path: &Path) -> Result<StateDict, WeightFileError> {
-    let wrap = |fault| WeightFileError { path: path.to_path_buf(), fault };
+    let wrap = |fault| WeightFileError {
+        path: path.to_path_buf(),
+        fault,
+    };
     let bytes = std::fs::read(path).map_err(|e| wrap(WeightFault::Io(e)))?;
     parse_state_dict(&bytes).map_err(wrap)
 }
@@ -95,7 +101,9 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<StateDict, WeightFault> {
                     .into(),
             ));
         }
-        return Err(WeightFault::Format("not a torch weight file (no ZIP signature at byte 0)".into()));
+        return Err(WeightFault::Format(
+            "not a torch weight file (no ZIP signature at byte 0)".into(),
+        ));
     }
     let zip = ZipArchive::parse(bytes)?;
     let pkl: Vec<_> = zip
@@ -105,7 +113,11 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<StateDict, WeightFault> {
         .collect();
     let pkl = match pkl.as_slice() {
         [one] => *one,
-        [] => return Err(WeightFault::Format("no data.pkl record in the archive".into())),
+        [] => {
+            return Err(WeightFault::Format(
+                "no data.pkl record in the archive".into(),
+            ))
+        }
         many => {
             return Err(WeightFault::Format(format!(
                 "{} data.pkl records in the archive (expected one)",
@@ -127,15 +139,21 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<StateDict, WeightFault> {
             }
         },
     };
-    let unpickled =
-        pickle::unpickle(zip.data(pkl)?).map_err(|source| WeightFault::Pickle { entry: pkl.name.clone(), source })?;
+    let unpickled = pickle::unpickle(zip.data(pkl)?).map_err(|source| WeightFault::Pickle {
+        entry: pkl.name.clone(),
+        source,
+    })?;
     let Some(items) = unpickled.dict_items(&unpickled.root) else {
-        return Err(WeightFault::Format("data.pkl does not hold a dict (expected a state dict)".into()));
+        return Err(WeightFault::Format(
+            "data.pkl does not hold a dict (expected a state dict)".into(),
+        ));
     };
     let mut entries = Vec::new();
     for (k, v) in items {
         let Value::Str(name) = k else {
-            return Err(WeightFault::Format(format!("state dict key {k:?} is not a string")));
+            return Err(WeightFault::Format(format!(
+                "state dict key {k:?} is not a string"
+            )));
         };
         // Non-tensor entries (none in LENS files) carry no weights: skip them.
         let Value::Tensor(t) = v else { continue };
@@ -154,7 +172,9 @@ fn materialise(
 ) -> Result<Tensor, WeightFault> {
     let fmt = |msg: String| WeightFault::Format(format!("tensor {name:?}: {msg}"));
     let record = format!("{prefix}data/{}", t.storage.key);
-    let entry = zip.find(&record).ok_or_else(|| fmt(format!("storage record {record:?} is missing")))?;
+    let entry = zip
+        .find(&record)
+        .ok_or_else(|| fmt(format!("storage record {record:?} is missing")))?;
     let raw = zip.data(entry)?;
     let elem = t.storage.dtype.size();
     let numel = usize::try_from(t.storage.numel).map_err(|_| fmt("storage too large".into()))?;
@@ -181,17 +201,30 @@ fn materialise(
             (StorageDtype::F64, be) => {
                 let mut a = [0u8; 8];
                 a.copy_from_slice(b);
-                (if be { f64::from_be_bytes(a) } else { f64::from_le_bytes(a) }) as f32
+                (if be {
+                    f64::from_be_bytes(a)
+                } else {
+                    f64::from_le_bytes(a)
+                }) as f32
             }
-            (StorageDtype::F16, be) => f16_to_f32(if be { u16::from_be_bytes([b[0], b[1]]) } else { u16::from_le_bytes([b[0], b[1]]) }),
+            (StorageDtype::F16, be) => f16_to_f32(if be {
+                u16::from_be_bytes([b[0], b[1]])
+            } else {
+                u16::from_le_bytes([b[0], b[1]])
+            }),
         }
     };
     let mut data = Vec::with_capacity(count);
     if count > 0 {
         // The largest element index the view touches must lie inside the storage.
-        let max_index = shape.iter().zip(&t.stride).try_fold(t.offset, |acc, (&d, &s)| {
-            (d as u64 - 1).checked_mul(s).and_then(|x| x.checked_add(acc))
-        });
+        let max_index = shape
+            .iter()
+            .zip(&t.stride)
+            .try_fold(t.offset, |acc, (&d, &s)| {
+                (d as u64 - 1)
+                    .checked_mul(s)
+                    .and_then(|x| x.checked_add(acc))
+            });
         if max_index.is_none_or(|m| m >= t.storage.numel) {
             return Err(fmt(format!(
                 "view (offset {}, shape {shape:?}, stride {:?}) reaches past its storage of {numel} elements",
@@ -200,7 +233,12 @@ fn materialise(
         }
         let mut idx = vec![0usize; shape.len()];
         for _ in 0..count {
-            let at = t.offset as usize + idx.iter().zip(&t.stride).map(|(&i, &s)| i * s as usize).sum::<usize>();
+            let at = t.offset as usize
+                + idx
+                    .iter()
+                    .zip(&t.stride)
+                    .map(|(&i, &s)| i * s as usize)
+                    .sum::<usize>();
             data.push(read(at));
             for d in (0..shape.len()).rev() {
                 idx[d] += 1;
@@ -231,7 +269,10 @@ fn f16_to_f32(h: u16) -> f32 {
 /// file stem): float32 storages, one per tensor, keys `"0"`, `"1"`, ….
 pub fn encode_state_dict(archive: &str, entries: &[(&str, &Tensor)]) -> Result<Vec<u8>, String> {
     let mut zip = ZipWriter::new();
-    let shapes: Vec<(&str, &[usize])> = entries.iter().map(|(n, t)| (*n, t.shape.as_slice())).collect();
+    let shapes: Vec<(&str, &[usize])> = entries
+        .iter()
+        .map(|(n, t)| (*n, t.shape.as_slice()))
+        .collect();
     zip.add(&format!("{archive}/data.pkl"), &pickle_state_dict(&shapes))?;
     zip.add(&format!("{archive}/byteorder"), b"little")?;
     for (i, (_, t)) in entries.iter().enumerate() {
@@ -244,7 +285,10 @@ pub fn encode_state_dict(archive: &str, entries: &[(&str, &Tensor)]) -> Result<V
 
 /// Writes a state dict to `path` atomically (see [`encode_state_dict`]).
 pub fn write_state_dict(path: &Path, entries: &[(&str, &Tensor)]) -> Result<(), WeightFileError> {
-    let wrap = |fault| WeightFileError { path: path.to_path_buf(), fault };
+    let wrap = |fault| WeightFileError {
+        path: path.to_path_buf(),
+        fault,
+    };
     let archive = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -328,7 +372,10 @@ mod tests {
         let b = Tensor::new(vec![2, 2], vec![1.0, 2.0, 3.0, f32::MIN_POSITIVE]).unwrap();
         let bytes = encode_state_dict("m", &[("x.thr", &a), ("x.w.weight", &b)]).unwrap();
         let sd = parse_state_dict(&bytes).unwrap();
-        assert_eq!(sd.entries, vec![("x.thr".to_string(), a), ("x.w.weight".to_string(), b)]);
+        assert_eq!(
+            sd.entries,
+            vec![("x.thr".to_string(), a), ("x.w.weight".to_string(), b)]
+        );
     }
 
     #[test]

@@ -23,7 +23,10 @@ pub struct ZipError {
 }
 
 fn err(offset: usize, reason: impl Into<String>) -> ZipError {
-    ZipError { offset: offset as u64, reason: reason.into() }
+    ZipError {
+        offset: offset as u64,
+        reason: reason.into(),
+    }
 }
 
 const LOCAL_SIG: u32 = 0x0403_4b50;
@@ -99,12 +102,21 @@ impl<'a> ZipArchive<'a> {
         }
         let cd_start = to_usize(cd_offset, eocd, "central directory offset")?;
         let cd_len = to_usize(cd_size, eocd, "central directory size")?;
-        if cd_start.checked_add(cd_len).is_none_or(|end| end > bytes.len()) {
-            return Err(err(eocd, format!("central directory ({cd_len} bytes at {cd_start}) lies outside the file")));
+        if cd_start
+            .checked_add(cd_len)
+            .is_none_or(|end| end > bytes.len())
+        {
+            return Err(err(
+                eocd,
+                format!("central directory ({cd_len} bytes at {cd_start}) lies outside the file"),
+            ));
         }
         // Each entry needs at least 46 bytes: bound the count before allocating.
         if n_entries > (cd_len / 46) as u64 + 1 {
-            return Err(err(eocd, format!("{n_entries} entries cannot fit in a {cd_len}-byte central directory")));
+            return Err(err(
+                eocd,
+                format!("{n_entries} entries cannot fit in a {cd_len}-byte central directory"),
+            ));
         }
         let mut entries = Vec::with_capacity(n_entries as usize);
         let mut at = cd_start;
@@ -145,7 +157,10 @@ impl<'a> ZipArchive<'a> {
 
 fn find_eocd(bytes: &[u8]) -> Result<usize, ZipError> {
     if bytes.len() < 22 {
-        return Err(err(0, format!("file is {} bytes, too short for a ZIP archive", bytes.len())));
+        return Err(err(
+            0,
+            format!("file is {} bytes, too short for a ZIP archive", bytes.len()),
+        ));
     }
     // The record is 22 bytes plus a comment of at most 65535 bytes, at the very end.
     let lowest = bytes.len().saturating_sub(22 + 65_535);
@@ -204,21 +219,41 @@ fn parse_central_entry(bytes: &[u8], at: usize) -> Result<(ZipEntry, usize), Zip
         ));
     }
     if csize != usize_ {
-        return Err(err(at, format!("stored entry {name:?} has compressed size {csize} != size {usize_}")));
+        return Err(err(
+            at,
+            format!("stored entry {name:?} has compressed size {csize} != size {usize_}"),
+        ));
     }
     let local = to_usize(local, at + 42, "local header offset")?;
     if u32_at(bytes, local)? != LOCAL_SIG {
-        return Err(err(local, format!("bad local header signature for entry {name:?}")));
+        return Err(err(
+            local,
+            format!("bad local header signature for entry {name:?}"),
+        ));
     }
     let l_name = usize::from(u16_at(bytes, local + 26)?);
     let l_extra = usize::from(u16_at(bytes, local + 28)?);
     let data_start = local + 30 + l_name + l_extra;
     let len = to_usize(usize_, at + 24, "entry size")?;
-    if data_start.checked_add(len).is_none_or(|end| end > bytes.len()) {
-        return Err(err(data_start, format!("data of entry {name:?} ({len} bytes) runs past the end of the file")));
+    if data_start
+        .checked_add(len)
+        .is_none_or(|end| end > bytes.len())
+    {
+        return Err(err(
+            data_start,
+            format!("data of entry {name:?} ({len} bytes) runs past the end of the file"),
+        ));
     }
     let next = extra_at + extra_len + comment_len;
-    Ok((ZipEntry { name, data_start, len, crc }, next))
+    Ok((
+        ZipEntry {
+            name,
+            data_start,
+            len,
+            crc,
+        },
+        next,
+    ))
 }
 
 /// Replaces the 0xFFFFFFFF placeholders with the values of the ZIP64 extra field (id 1),
@@ -241,7 +276,8 @@ fn apply_zip64_extra(
             let mut j = 0;
             for v in [&mut *size, &mut *csize, &mut *offset] {
                 if *v == 0xFFFF_FFFF {
-                    *v = u64_at(body, j).map_err(|_| err(extra_at + i, "ZIP64 extra field too short"))?;
+                    *v = u64_at(body, j)
+                        .map_err(|_| err(extra_at + i, "ZIP64 extra field too short"))?;
                     j += 8;
                 }
             }
@@ -276,7 +312,10 @@ impl ZipWriter {
         let len = u32::try_from(data.len()).map_err(|_| too_big("entry"))?;
         let offset = u32::try_from(self.out.len()).map_err(|_| too_big("archive"))?;
         let name_len = u16::try_from(name.len()).map_err(|_| too_big("entry name"))?;
-        self.count = self.count.checked_add(1).ok_or_else(|| too_big("entry count"))?;
+        self.count = self
+            .count
+            .checked_add(1)
+            .ok_or_else(|| too_big("entry count"))?;
         let crc = crc32(data);
         let header_end = self.out.len() + 30 + name.len() + 4;
         let pad = (ALIGN - header_end % ALIGN) % ALIGN;
@@ -326,8 +365,10 @@ impl ZipWriter {
 
     /// Finishes the archive and returns its bytes.
     pub fn finish(mut self) -> Result<Vec<u8>, String> {
-        let cd_offset = u32::try_from(self.out.len()).map_err(|_| "archive too large".to_string())?;
-        let cd_size = u32::try_from(self.central.len()).map_err(|_| "archive too large".to_string())?;
+        let cd_offset =
+            u32::try_from(self.out.len()).map_err(|_| "archive too large".to_string())?;
+        let cd_size =
+            u32::try_from(self.central.len()).map_err(|_| "archive too large".to_string())?;
         self.out.extend_from_slice(&self.central);
         let o = &mut self.out;
         o.extend_from_slice(&EOCD_SIG.to_le_bytes());
@@ -376,9 +417,15 @@ mod tests {
 
     #[test]
     fn truncated_and_foreign_files_are_refused() {
-        assert!(ZipArchive::parse(b"short").unwrap_err().reason.contains("too short"));
+        assert!(ZipArchive::parse(b"short")
+            .unwrap_err()
+            .reason
+            .contains("too short"));
         let junk = vec![7u8; 100];
-        assert!(ZipArchive::parse(&junk).unwrap_err().reason.contains("end-of-central-directory"));
+        assert!(ZipArchive::parse(&junk)
+            .unwrap_err()
+            .reason
+            .contains("end-of-central-directory"));
         let mut w = ZipWriter::new();
         w.add("x", &[0u8; 100]).unwrap();
         let bytes = w.finish().unwrap();

@@ -13,10 +13,14 @@ fn second_run_reads_the_cache_and_changes_invalidate_it() {
         run(&mut r, &mut q, p, Some(dir.path())).unwrap()
     };
     let first = go(&params);
-    let ModelSource::Trained { cached: Some(path) } = &first.source else { panic!("{:?}", first.source) };
+    let ModelSource::Trained { cached: Some(path) } = &first.source else {
+        panic!("{:?}", first.source)
+    };
     assert!(path.is_file() && path.with_extension("json").is_file());
-    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path.with_extension("json")).unwrap()).unwrap();
-    assert_eq!(record["seed"], params.seed);
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path.with_extension("json")).unwrap())
+            .unwrap();
+    assert_eq!(record["seed"], params.seed());
 
     let second = go(&params);
     assert_eq!(second.source, ModelSource::Cache(path.clone()));
@@ -24,9 +28,15 @@ fn second_run_reads_the_cache_and_changes_invalidate_it() {
     assert_eq!(second.raw, first.raw);
 
     // Inference-only parameters share the model; training parameters do not.
-    let longer = go(&LensParams { timebin: 80, ..params.clone() });
+    let longer = go(&LensParams {
+        timebin: 80,
+        ..params.clone()
+    });
     assert_eq!(longer.source, ModelSource::Cache(path.clone()));
-    let retrained = go(&LensParams { stdp_rate_out: 0.02, ..params.clone() });
+    let retrained = go(&LensParams {
+        stdp_rate_out: 0.02,
+        ..params.clone()
+    });
     assert!(matches!(retrained.source, ModelSource::Trained { cached: Some(ref p) } if p != path));
 
     // A corrupt cache entry is replaced, not trusted.

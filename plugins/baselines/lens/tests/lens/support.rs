@@ -8,9 +8,19 @@ use rand_chacha::ChaCha8Rng;
 /// One-channel frames from row-major count images, place ids starting at `first_id`.
 pub fn frames(sensor: SensorSize, images: &[Vec<u32>], first_id: u32) -> MemoryFrames {
     let places = (0..images.len())
-        .map(|i| Place { id: first_id + i as u32, t_start: i as i64 * 10, t_end: i as i64 * 10 + 10, n_events: 0 })
+        .map(|i| Place {
+            id: first_id + i as u32,
+            t_start: i as i64 * 10,
+            t_end: i as i64 * 10 + 10,
+            n_events: 0,
+        })
         .collect();
-    MemoryFrames { sensor, channels: 1, places, counts: images.concat() }
+    MemoryFrames {
+        sensor,
+        channels: 1,
+        places,
+        counts: images.concat(),
+    }
 }
 
 /// A synthetic route: `n` places, each a random sparse count image on a `side`x`side`
@@ -19,7 +29,17 @@ pub fn synthetic_route(n: usize, side: u16, seed: u64) -> (MemoryFrames, MemoryF
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let pixels = usize::from(side) * usize::from(side);
     let places: Vec<Vec<u32>> = (0..n)
-        .map(|_| (0..pixels).map(|_| if rng.gen_bool(0.3) { rng.gen_range(40..400) } else { 0 }).collect())
+        .map(|_| {
+            (0..pixels)
+                .map(|_| {
+                    if rng.gen_bool(0.3) {
+                        rng.gen_range(40..400)
+                    } else {
+                        0
+                    }
+                })
+                .collect()
+        })
         .collect();
     let queries: Vec<Vec<u32>> = places
         .iter()
@@ -27,7 +47,11 @@ pub fn synthetic_route(n: usize, side: u16, seed: u64) -> (MemoryFrames, MemoryF
             img.iter()
                 .map(|&c| {
                     let noisy = (c as f64 * rng.gen_range(0.7..1.3)) as u32;
-                    if rng.gen_bool(0.05) { rng.gen_range(0..200) } else { noisy }
+                    if rng.gen_bool(0.05) {
+                        rng.gen_range(0..200)
+                    } else {
+                        noisy
+                    }
                 })
                 .collect()
         })

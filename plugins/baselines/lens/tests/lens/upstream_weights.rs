@@ -17,7 +17,11 @@ fn crc32_bitwise(data: &[u8]) -> u32 {
     for &b in data {
         c ^= u32::from(b);
         for _ in 0..8 {
-            c = if c & 1 == 1 { (c >> 1) ^ 0xEDB8_8320 } else { c >> 1 };
+            c = if c & 1 == 1 {
+                (c >> 1) ^ 0xEDB8_8320
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -45,7 +49,8 @@ impl Pickler {
     }
     fn global(&mut self, module: &str, name: &str) -> u8 {
         self.out.push(b'c');
-        self.out.extend_from_slice(format!("{module}\n{name}\n").as_bytes());
+        self.out
+            .extend_from_slice(format!("{module}\n{name}\n").as_bytes());
         self.put();
         self.memo - 1
     }
@@ -88,7 +93,10 @@ impl Pickler {
 }
 
 fn torch_like_pickle(views: &[View<'_>]) -> Vec<u8> {
-    let mut p = Pickler { out: vec![0x80, 0x02], memo: 0 };
+    let mut p = Pickler {
+        out: vec![0x80, 0x02],
+        memo: 0,
+    };
     let od = p.global("collections", "OrderedDict");
     p.out.extend_from_slice(b")R");
     p.put();
@@ -151,7 +159,8 @@ fn torch_like_pickle(views: &[View<'_>]) -> Vec<u8> {
     p.out.push(b'}');
     p.put();
     p.string("version");
-    p.out.extend_from_slice(&[b'K', 1, b's', b's', b's', b'b', b'.']);
+    p.out
+        .extend_from_slice(&[b'K', 1, b's', b's', b's', b'b', b'.']);
     p.out
 }
 
@@ -170,9 +179,9 @@ fn torch_like_zip(records: &[(String, Vec<u8>)]) -> Vec<u8> {
         out.extend_from_slice(&(name.len() as u16).to_le_bytes());
         out.extend_from_slice(&((pad + 4) as u16).to_le_bytes());
         out.extend_from_slice(name.as_bytes());
-        out.extend_from_slice(&[b'F', b'B']);
+        out.extend_from_slice(b"FB");
         out.extend_from_slice(&(pad as u16).to_le_bytes());
-        out.extend(std::iter::repeat(b'Z').take(pad));
+        out.extend(std::iter::repeat_n(b'Z', pad));
         out.extend_from_slice(data);
         out.extend_from_slice(&0x0807_4b50u32.to_le_bytes());
         out.extend_from_slice(&crc.to_le_bytes());
@@ -230,20 +239,55 @@ fn write_upstream_file(path: &Path, archive: &str, views: &[View<'_>]) {
 
 /// W1 [3 features, 4 inputs] and W2 [2 outputs, 3 features]: dyadic values, so every sum is
 /// exact in any order and the naive reference below can use f64.
-const W1: [[f32; 4]; 3] = [[1.5, 0.25, -0.5, 0.75], [-2.0, 1.0, 0.5, 0.125], [0.625, 0.625, 0.625, -1.25]];
+const W1: [[f32; 4]; 3] = [
+    [1.5, 0.25, -0.5, 0.75],
+    [-2.0, 1.0, 0.5, 0.125],
+    [0.625, 0.625, 0.625, -1.25],
+];
 const W2: [[f32; 3]; 2] = [[1.0, -0.5, 0.75], [-0.25, 1.25, 0.5]];
 
 fn known_views_file(dir: &Path) -> std::path::PathBuf {
     // W1 stored transposed (a non-contiguous view), W2 stored after two junk values.
     let w1t: Vec<f32> = (0..4).flat_map(|i| (0..3).map(move |f| W1[f][i])).collect();
-    let w2_storage: Vec<f32> = [9.0, 9.0].into_iter().chain(W2.iter().flatten().copied()).collect();
+    let w2_storage: Vec<f32> = [9.0, 9.0]
+        .into_iter()
+        .chain(W2.iter().flatten().copied())
+        .collect();
     let thr_f = [0.0f32; 3];
     let thr_o = [0.0f32; 2];
     let views = [
-        View { name: "feature_layer.thr", key: "0", storage: &thr_f, offset: 0, size: &[1, 3], stride: &[3, 1] },
-        View { name: "feature_layer.w.weight", key: "1", storage: &w1t, offset: 0, size: &[3, 4], stride: &[1, 3] },
-        View { name: "output_layer.thr", key: "2", storage: &thr_o, offset: 0, size: &[1, 2], stride: &[2, 1] },
-        View { name: "output_layer.w.weight", key: "3", storage: &w2_storage, offset: 2, size: &[2, 3], stride: &[3, 1] },
+        View {
+            name: "feature_layer.thr",
+            key: "0",
+            storage: &thr_f,
+            offset: 0,
+            size: &[1, 3],
+            stride: &[3, 1],
+        },
+        View {
+            name: "feature_layer.w.weight",
+            key: "1",
+            storage: &w1t,
+            offset: 0,
+            size: &[3, 4],
+            stride: &[1, 3],
+        },
+        View {
+            name: "output_layer.thr",
+            key: "2",
+            storage: &thr_o,
+            offset: 0,
+            size: &[1, 2],
+            stride: &[2, 1],
+        },
+        View {
+            name: "output_layer.w.weight",
+            key: "3",
+            storage: &w2_storage,
+            offset: 2,
+            size: &[2, 3],
+            stride: &[3, 1],
+        },
     ];
     let path = dir.join("ref_LENS_IN4_FN6_DB2.pth");
     write_upstream_file(&path, "ref_LENS_IN4_FN6_DB2", &views);
@@ -261,7 +305,10 @@ fn naive_counts(inputs: &[[bool; 4]], steps: usize) -> Vec<[f64; 2]> {
         for _ in 0..steps {
             let mut s1 = [0f64; 3];
             for f in 0..3 {
-                v1[f] += (0..4).filter(|&i| x[i]).map(|i| f64::from(W1[f][i])).sum::<f64>();
+                v1[f] += (0..4)
+                    .filter(|&i| x[i])
+                    .map(|i| f64::from(W1[f][i]))
+                    .sum::<f64>();
                 if v1[f] > 0.0 {
                     s1[f] = v1[f].floor();
                 }
@@ -285,13 +332,23 @@ fn upstream_format_file_reproduces_naive_spike_counts() {
     let path = known_views_file(dir.path());
     let model = LensModel::load(&path).unwrap();
     assert_eq!((model.n_input, model.n_feature, model.n_output), (4, 3, 2));
-    assert_eq!(model.w_feature, W1.iter().flatten().copied().collect::<Vec<_>>());
-    assert_eq!(model.w_output, W2.iter().flatten().copied().collect::<Vec<_>>());
+    assert_eq!(
+        model.w_feature,
+        W1.iter().flatten().copied().collect::<Vec<_>>()
+    );
+    assert_eq!(
+        model.w_output,
+        W2.iter().flatten().copied().collect::<Vec<_>>()
+    );
 
     // 4x4 frames, dims 2x2: version 0.1.5 samples pixels (1,1), (1,3), (3,1), (3,3).
     let sampled = [5usize, 7, 13, 15];
-    let patterns: [[bool; 4]; 4] =
-        [[true, false, false, true], [true, true, true, true], [false, true, true, false], [true, false, true, false]];
+    let patterns: [[bool; 4]; 4] = [
+        [true, false, false, true],
+        [true, true, true, true],
+        [false, true, true, false],
+        [true, false, true, false],
+    ];
     let images: Vec<Vec<u32>> = patterns
         .iter()
         .map(|p| {
@@ -317,8 +374,8 @@ fn upstream_format_file_reproduces_naive_spike_counts() {
     let expected = naive_counts(&patterns, steps);
     assert_eq!((out.raw.n_ref, out.raw.n_query), (2, 4));
     for (q, counts) in expected.iter().enumerate() {
-        for r in 0..2 {
-            assert_eq!(f64::from(out.raw.get(r, q)), counts[r], "ref {r} query {q}");
+        for (r, &count) in counts.iter().enumerate() {
+            assert_eq!(f64::from(out.raw.get(r, q)), count, "ref {r} query {q}");
         }
     }
     // The expected counts are not trivial.
@@ -331,20 +388,34 @@ fn upstream_format_file_reproduces_naive_spike_counts() {
 
 #[test]
 fn shipped_upstream_model_loads_with_its_documented_properties() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/example-reference_LENS_IN100_FN200_DB100.pth");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/example-reference_LENS_IN100_FN200_DB100.pth");
     let m = LensModel::load(&path).unwrap();
     assert_eq!((m.n_input, m.n_feature, m.n_output), (100, 200, 100));
     // UPSTREAM.md MM1.3: both thr all zero; W1 in [-4.67, 1.04], 30 % > 0, 53 % < 0;
     // W2 in [-0.106, 0.053].
     assert!(m.thr_feature.iter().chain(&m.thr_output).all(|&t| t == 0.0));
-    let range = |w: &[f32]| w.iter().fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    let range = |w: &[f32]| {
+        w.iter()
+            .fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+    };
     let (lo, hi) = range(&m.w_feature);
-    assert!((lo + 4.67).abs() < 0.01 && (hi - 1.04).abs() < 0.01, "{lo} {hi}");
-    let frac = |pred: fn(f32) -> bool| m.w_feature.iter().filter(|&&v| pred(v)).count() as f64 / 20_000.0;
+    assert!(
+        (lo + 4.67).abs() < 0.01 && (hi - 1.04).abs() < 0.01,
+        "{lo} {hi}"
+    );
+    let frac =
+        |pred: fn(f32) -> bool| m.w_feature.iter().filter(|&&v| pred(v)).count() as f64 / 20_000.0;
     assert!((frac(|v| v > 0.0) - 0.30).abs() < 0.01 && (frac(|v| v < 0.0) - 0.53).abs() < 0.01);
     let (lo, hi) = range(&m.w_output);
-    assert!((lo + 0.106).abs() < 0.001 && (hi - 0.053).abs() < 0.001, "{lo} {hi}");
-    assert_eq!(m.upstream_file_name("example-reference"), path.file_name().unwrap().to_str().unwrap());
+    assert!(
+        (lo + 0.106).abs() < 0.001 && (hi - 0.053).abs() < 0.001,
+        "{lo} {hi}"
+    );
+    assert_eq!(
+        m.upstream_file_name("example-reference"),
+        path.file_name().unwrap().to_str().unwrap()
+    );
 
     // Our writer's file reads back identically.
     let dir = tempfile::tempdir().unwrap();
@@ -361,10 +432,16 @@ fn bad_weight_files_name_the_file_and_the_problem() {
     let cut = dir.path().join("cut.pth");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let e = LensModel::load(&cut).unwrap_err().to_string();
-    assert!(e.contains("cut.pth") && e.contains("end-of-central-directory"), "{e}");
+    assert!(
+        e.contains("cut.pth") && e.contains("end-of-central-directory"),
+        "{e}"
+    );
 
     let missing = dir.path().join("nope.pth");
-    assert!(LensModel::load(&missing).unwrap_err().to_string().contains("nope.pth"));
+    assert!(LensModel::load(&missing)
+        .unwrap_err()
+        .to_string()
+        .contains("nope.pth"));
 
     // A state dict without LENS's keys.
     let other = dir.path().join("other.pth");
@@ -372,17 +449,36 @@ fn bad_weight_files_name_the_file_and_the_problem() {
     write_upstream_file(
         &other,
         "other",
-        &[View { name: "conv.weight", key: "0", storage: &t, offset: 0, size: &[2], stride: &[1] }],
+        &[View {
+            name: "conv.weight",
+            key: "0",
+            storage: &t,
+            offset: 0,
+            size: &[2],
+            stride: &[1],
+        }],
     );
     let e = LensModel::load(&other).unwrap_err().to_string();
-    assert!(e.contains("other.pth") && e.contains("feature_layer.w.weight") && e.contains("conv.weight"), "{e}");
+    assert!(
+        e.contains("other.pth")
+            && e.contains("feature_layer.w.weight")
+            && e.contains("conv.weight"),
+        "{e}"
+    );
 
     // A view that reaches past its storage.
     let bad = dir.path().join("bad.pth");
     write_upstream_file(
         &bad,
         "bad",
-        &[View { name: "feature_layer.w.weight", key: "0", storage: &t, offset: 1, size: &[2], stride: &[1] }],
+        &[View {
+            name: "feature_layer.w.weight",
+            key: "0",
+            storage: &t,
+            offset: 1,
+            size: &[2],
+            stride: &[1],
+        }],
     );
     let e = LensModel::load(&bad).unwrap_err().to_string();
     assert!(e.contains("reaches past its storage"), "{e}");
