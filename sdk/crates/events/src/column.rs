@@ -103,6 +103,26 @@ impl ColumnData {
         }
     }
 
+    /// `n` values of type `ty`, reusing `recycled`'s allocation when it has that type (its
+    /// pages are already mapped, which saves the page faults of a fresh allocation).
+    pub(crate) fn reuse(ty: StorageType, n: usize, recycled: Option<ColumnData>) -> Self {
+        macro_rules! again {
+            ($v:expr, $zero:expr) => {{
+                let mut v = $v;
+                v.clear();
+                v.resize(n, $zero);
+                v
+            }};
+        }
+        match (ty, recycled) {
+            (StorageType::I64, Some(Self::I64(v))) => Self::I64(again!(v, 0)),
+            (StorageType::U16, Some(Self::U16(v))) => Self::U16(again!(v, 0)),
+            (StorageType::U8, Some(Self::U8(v))) => Self::U8(again!(v, 0)),
+            (StorageType::U64, Some(Self::U64(v))) => Self::U64(again!(v, 0)),
+            _ => Self::zeroed(ty, n),
+        }
+    }
+
     /// The values as little-endian bytes to decode into (the in-memory layout on the
     /// little-endian machines eventlab supports; see [`crate::rawchunk`]).
     pub(crate) fn as_bytes_mut(&mut self) -> &mut [u8] {

@@ -45,7 +45,18 @@ pub(crate) fn detect(file: &hdf5::File, path: &Path) -> Result<LayoutMapping, Ev
     }
     if has(&["t", "x", "y", "p"]) {
         if group.attr(attr::FORMAT).is_ok() {
-            return Ok(LayoutMapping::standard());
+            return match attrs::read_int(&group, attr::FORMAT) {
+                Some(v) if (1..=crate::meta::FORMAT_VERSION).contains(&v) => Ok(LayoutMapping::standard()),
+                v => Err(EventsError::UnknownLayout {
+                    path: path.to_path_buf(),
+                    found: format!(
+                        "/events@{} = {}, but this eventlab reads standard format versions 1..={} (written by a newer eventlab?)",
+                        attr::FORMAT,
+                        v.map(|v| v.to_string()).unwrap_or_else(|| "not an integer".to_string()),
+                        crate::meta::FORMAT_VERSION
+                    ),
+                }),
+            };
         }
         if file.link_exists("t_offset") || file.link_exists("ms_to_idx") {
             let mut m = LayoutMapping::dsec();

@@ -86,7 +86,7 @@ fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, Eve
     let mut start = 0u64;
     while start < len {
         let end = (start + step).min(len);
-        let chunk: EventChunk = reader.read_range_unchecked(start..end)?;
+        let chunk: EventChunk = reader.read_range_unchecked(start..end, None)?;
         for &t in &chunk.t {
             if prev.is_some_and(|p| t < p) {
                 backwards += 1;

@@ -79,7 +79,12 @@ impl ChunkPlan {
                 | [Codec::Shuffle, Codec::Deflate]
                 | [Codec::Shuffle, Codec::Lzf]
         );
-        supported.then(|| Self {
+        // Without a compressor there is nothing to parallelize: libhdf5 copying straight
+        // into the output is faster than copying chunks out and back.
+        let compressed = codecs
+            .iter()
+            .any(|c| matches!(c, Codec::Deflate | Codec::Lzf));
+        (supported && compressed).then(|| Self {
             chunk_len: chunk[0] as u64,
             elem_size: storage.size(),
             codecs,
@@ -251,11 +256,16 @@ fn run_task(path: &Path, task: Task<'_>) -> Result<Option<Kept>, EventsError> {
 
 /// Reads `range` of every column, decoding raw chunks in parallel where a column has a
 /// plan and reading a hyperslab otherwise.
+///
+/// `recycled` may hold one buffer per column whose allocation is reused when its type
+/// matches (streaming readers pass the previous chunk's columns).
 pub(crate) fn read_columns(
     path: &Path,
     cols: &mut [&mut Column],
     range: Range<u64>,
+    recycled: Vec<ColumnData>,
 ) -> Result<Vec<ColumnData>, EventsError> {
+    let mut recycled = recycled.into_iter();
     let n = (range.end - range.start) as usize;
     if n == 0 {
         return Ok(cols
@@ -266,8 +276,9 @@ pub(crate) fn read_columns(
     let mut datas: Vec<ColumnData> = Vec::with_capacity(cols.len());
     let mut fast: Vec<bool> = Vec::with_capacity(cols.len());
     for col in cols.iter() {
+        let old = recycled.next();
         if col.plan.is_some() {
-            datas.push(ColumnData::zeroed(col.storage, n));
+            datas.push(ColumnData::reuse(col.storage, n, old));
             fast.push(true);
         } else {
             datas.push(col.read_hyperslab(path, range.clone())?);
@@ -432,7 +443,8 @@ mod tests {
         let file = hdf5::File::open(&path).unwrap();
         for name in pipelines {
             let mut col = Column::open(&file, &path, &format!("/{name}"), "t").unwrap();
-            assert_eq!(col.plan.is_some(), name != "fletcher32", "plan for {name}");
+            let compressed = name.contains("lzf") || name.contains("deflate");
+            assert_eq!(col.plan.is_some(), compressed, "plan for {name}");
             for range in [
                 0..10_007u64,
                 0..1,
@@ -441,7 +453,7 @@ mod tests {
                 2500..7300,
                 5..5,
             ] {
-                let fast = read_columns(&path, &mut [&mut col], range.clone())
+                let fast = read_columns(&path, &mut [&mut col], range.clone(), Vec::new())
                     .unwrap()
                     .pop()
                     .unwrap();
@@ -473,7 +485,7 @@ mod tests {
         std::fs::write(&path, &bytes).unwrap();
         let file = hdf5::File::open(&path).unwrap();
         let mut col = Column::open(&file, &path, "/t", "t").unwrap();
-        let e = read_columns(&path, &mut [&mut col], 0..4000).unwrap_err();
+        let e = read_columns(&path, &mut [&mut col], 0..4000, Vec::new()).unwrap_err();
         let msg = e.to_string();
         assert!(
             matches!(e, EventsError::CorruptChunk { chunk: 2, .. }),
@@ -484,7 +496,7 @@ mod tests {
             "{msg}"
         );
         // The intact chunks still read.
-        let ok = read_columns(&path, &mut [&mut col], 0..2000)
+        let ok = read_columns(&path, &mut [&mut col], 0..2000, Vec::new())
             .unwrap()
             .pop()
             .unwrap();

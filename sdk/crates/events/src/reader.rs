@@ -273,7 +273,7 @@ impl EventReader {
                 count_note: format!(", {steps} backward steps in total"),
             }),
             Policy::Sort => {
-                let all = self.read_range_unchecked(0..self.len)?;
+                let all = self.read_range_unchecked(0..self.len, None)?;
                 let sorted = sort_by_time(all);
                 self.info.t_range = Some((t_min, t_max));
                 for (b, first) in self.seek.firsts.iter_mut().enumerate() {
@@ -405,7 +405,8 @@ impl EventReader {
         match &mut self.backing {
             Backing::Memory(all) => Ok(all.t[range.start as usize..range.end as usize].to_vec()),
             Backing::File(cols) => {
-                let mut data = read_columns(&self.path, &mut [&mut cols.t], range.clone())?;
+                let mut data =
+                    read_columns(&self.path, &mut [&mut cols.t], range.clone(), Vec::new())?;
                 let d = data.pop().unwrap_or(ColumnData::I64(Vec::new()));
                 let ctx = Ctx {
                     path: &self.path,
@@ -432,15 +433,18 @@ impl EventReader {
     /// Reads events `range` (checked: coordinates inside the sensor, time order within the
     /// range).
     pub fn read_range(&mut self, range: Range<u64>) -> Result<EventChunk, EventsError> {
-        let chunk = self.read_range_unchecked(range.clone())?;
+        let chunk = self.read_range_unchecked(range.clone(), None)?;
         self.check_order_within(&chunk, range.start)?;
         Ok(chunk)
     }
 
     /// Reads and converts events `range`, checking values and the sensor but not time order.
+    ///
+    /// `recycle`: a previous chunk whose allocations are reused (its contents are discarded).
     pub(crate) fn read_range_unchecked(
         &mut self,
         range: Range<u64>,
+        recycle: Option<EventChunk>,
     ) -> Result<EventChunk, EventsError> {
         self.check_range(&range)?;
         let chunk = match &mut self.backing {
@@ -459,6 +463,16 @@ impl EventReader {
                     &self.path,
                     &mut [&mut *t, &mut *x, &mut *y, &mut *p],
                     range.clone(),
+                    recycle
+                        .map(|c| {
+                            vec![
+                                ColumnData::I64(c.t),
+                                ColumnData::U16(c.x),
+                                ColumnData::U16(c.y),
+                                ColumnData::U8(c.p),
+                            ]
+                        })
+                        .unwrap_or_default(),
                 )?
                 .into_iter();
                 let mut next = || data.next().unwrap_or(ColumnData::U8(Vec::new()));
@@ -633,8 +647,8 @@ impl EventSource for EventReader {
         if self.pos >= self.len {
             return Ok(false);
         }
-        let end = (self.pos + max.max(1) as u64).min(self.len);
-        let chunk = self.read_range_unchecked(self.pos..end)?;
+        let end = self.pos.saturating_add(max.max(1) as u64).min(self.len);
+        let chunk = self.read_range_unchecked(self.pos..end, Some(std::mem::take(out)))?;
         if let (Some((i, prev)), Some(&first)) = (self.last, chunk.t.first()) {
             if i + 1 == self.pos && first < prev {
                 return Err(self.backwards(self.pos, first, prev));

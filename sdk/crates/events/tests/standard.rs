@@ -279,3 +279,34 @@ fn attributes_live_on_the_events_group() {
     assert!(t.dtype().unwrap().is::<i64>());
     assert!(g.dataset("p").unwrap().dtype().unwrap().is::<u8>());
 }
+
+#[test]
+fn reader_and_writer_can_move_between_threads() {
+    fn assert_send<T: Send>() {}
+    assert_send::<EventReader>();
+    assert_send::<StandardWriter>();
+}
+
+#[test]
+fn huge_max_and_newer_format_versions() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v.h5");
+    let events = random_stream(10, 100, SENSOR);
+    write(&path, &events, &WriteOptions::default(), 1);
+    let mut r = EventReader::open(&path).unwrap();
+    assert_eq!(drain(&mut r, usize::MAX), events);
+    drop(r);
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let g = f.group("events").unwrap();
+        g.delete_attr("eventlab_format").unwrap();
+        g.new_attr::<i64>()
+            .shape(())
+            .create("eventlab_format")
+            .unwrap()
+            .write_scalar(&99i64)
+            .unwrap();
+    }
+    let e = EventReader::open(&path).unwrap_err();
+    assert!(e.to_string().contains("newer eventlab"), "{e}");
+}
