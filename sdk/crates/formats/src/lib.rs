@@ -5,7 +5,7 @@
 //! |---|---|---|---|
 //! | Event Camera Dataset / rpg_e2vid text (`t x y p`, t in s) | [`EcdTextReader`] | ns | `W H` first line, else [`OpenOptions::sensor`] |
 //! | the same inside a `.zip` | [`open_ecd_zip`] | ns | same |
-//! | ROS1 bag v2.0, `dvs_msgs/EventArray` or `event_camera_msgs/EventPacket` (evt3, mono) | [`BagEventReader`] | ns | the first message's width/height |
+//! | ROS1 bag v2.0, `dvs_msgs/EventArray` or `event_camera_msgs/EventPacket` (evt3, mono) | [`BagEventReader`] | ns (EventArray: ROS time; EventPacket: sensor clock) | the first message's width/height |
 //! | AEDAT 4.0 (iniVation DV) | [`Aedat4Reader`] | µs | the XML info node |
 //! | Prophesee RAW EVT 2.0 / EVT 3.0 | [`RawReader`] | µs | `% geometry`/`% format` header, or the plugin name |
 //! | Prophesee DAT | [`DatReader`] | µs | `% Width`/`% Height` header |
@@ -18,12 +18,29 @@
 //! offset. Timestamps that go backwards are refused by default and counted under
 //! [`TimeOrder::Count`].
 //!
-//! Why own decoders instead of `eventcv-core` (the Event-LAB team's Rust core, Apache-2.0):
-//! it decodes the samples correctly, but it takes about five minutes to build, it rejects
-//! `event_camera_msgs/EventPacket` bags (it only knows `dvs_msgs/EventArray`), and its
-//! errors do not carry byte offsets. These formats are small, fully documented specs; owning
-//! them costs a few hundred lines each, builds in seconds with only pure-Rust decompressors,
-//! and lets every error name the file and offset.
+//! Writing: [`BagWriter`] writes `dvs_msgs/EventArray`, `sensor_msgs/Imu` and
+//! `sensor_msgs/Image` (mono8) topics with connection, chunk-info and index records as
+//! rosbag does; [`write_events_bag`] converts any [`eventlab_core::EventSource`].
+//!
+//! Why own decoders instead of `eventcv-core` 1.0.11 (the Event-LAB team's Rust core,
+//! Apache-2.0), which decodes the samples to the right counts:
+//! - it is a whole event-vision library (frames, flow, GPU via wgpu, tokio, ONNX, C `lz4-sys`
+//!   and `zstd-sys`): about five minutes to build, against seconds for this crate's
+//!   pure-Rust decompressors (lz4_flex, libbz2-rs-sys, ruzstd, flate2);
+//! - it rejects `event_camera_msgs/EventPacket` bags (it looks only for `dvs_msgs/EventArray`),
+//!   which is how current Prophesee ROS drivers record;
+//! - its `IoError` carries neither the file nor a byte offset (`Format(String)`,
+//!   `Parse { line, .. }`), and it has no backwards-time policy;
+//! - it has no ROS1 bag writer, which the SLAM methods need.
+//!
+//! The formats are small published specs (Prophesee EVT docs, ROS bag 2.0, DV's flatbuffer
+//! schemas), so owning them costs a few hundred lines each and lets every error say where.
+//!
+//! Build cost: without the `parquet` feature the crate and its decoders build in about a
+//! minute of CPU (debug); `parquet` 57 without arrow adds about 90 s of CPU (thrift, chrono,
+//! num-bigint, half, hashbrown, zlib-rs, snap; measured on the 2-core CI-sized machine).
+
+#![deny(missing_docs)]
 
 mod aedat4;
 mod check;

@@ -161,6 +161,8 @@ pub(crate) struct MessageDecoder {
 /// What one message said besides its events.
 pub(crate) struct MessageMeta {
     pub sensor: Option<SensorSize>,
+    /// `header.stamp` in ns.
+    pub stamp: i64,
 }
 
 impl MessageDecoder {
@@ -182,15 +184,15 @@ impl MessageDecoder {
         match kind {
             EventMessageType::DvsEventArray => {
                 let parsed = (|| {
-                    c.header()?;
+                    let stamp = c.header()?;
                     let height = c.u32("height")?;
                     let width = c.u32("width")?;
                     let n = c.u32("events length")? as usize;
                     let at = c.pos;
                     let body = c.bytes(n.saturating_mul(13), "events")?;
-                    Ok((width, height, at, body))
+                    Ok((stamp, width, height, at, body))
                 })();
-                let (width, height, at, body) = parsed.map_err(bad)?;
+                let (stamp, width, height, at, body) = parsed.map_err(bad)?;
                 if c.pos != msg.len() {
                     return Err(bad((
                         c.pos,
@@ -208,11 +210,11 @@ impl MessageDecoder {
                     }
                     check.accept(out, t, x, y, e[12], offset)?;
                 }
-                Ok(MessageMeta { sensor })
+                Ok(MessageMeta { sensor, stamp })
             }
             EventMessageType::EventPacket => {
                 let parsed = (|| {
-                    c.header()?;
+                    let stamp = c.header()?;
                     let height = c.u32("height")?;
                     let width = c.u32("width")?;
                     c.u64("seq")?;
@@ -220,9 +222,11 @@ impl MessageDecoder {
                     let encoding = c.string("encoding")?;
                     let big_endian = c.u8("is_bigendian")? != 0;
                     let payload = c.string("events")?;
-                    Ok((width, height, time_base, encoding, big_endian, payload))
+                    Ok((
+                        stamp, width, height, time_base, encoding, big_endian, payload,
+                    ))
                 })();
-                let (width, height, time_base, encoding, big_endian, payload) =
+                let (stamp, width, height, time_base, encoding, big_endian, payload) =
                     parsed.map_err(bad)?;
                 let sensor = sensor_of(width, height);
                 match encoding {
@@ -270,7 +274,7 @@ impl MessageDecoder {
                         )))
                     }
                 }
-                Ok(MessageMeta { sensor })
+                Ok(MessageMeta { sensor, stamp })
             }
         }
     }

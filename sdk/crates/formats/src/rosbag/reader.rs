@@ -34,6 +34,7 @@ pub struct BagEventReader {
     pending: Pending,
     sensor_fixed: bool,
     messages: u64,
+    first_stamp: Option<i64>,
 }
 
 impl BagEventReader {
@@ -128,6 +129,7 @@ impl BagEventReader {
             pending: Pending::default(),
             sensor_fixed: opts.sensor.is_some(),
             messages: 0,
+            first_stamp: None,
         };
         // Decode the first message now so that info() knows the sensor size.
         reader.next_message()?;
@@ -141,6 +143,12 @@ impl BagEventReader {
     /// The message type being decoded.
     pub fn message_type(&self) -> EventMessageType {
         self.kind
+    }
+    /// `header.stamp` (ROS time, ns) of the first message of the topic. For EventPacket
+    /// topics, whose events carry the sensor clock, ROS time of an event is about
+    /// `stamp + (t - t_first_event)`.
+    pub fn first_message_stamp_ns(&self) -> Option<i64> {
+        self.first_stamp
     }
     /// Messages decoded so far.
     pub fn messages_read(&self) -> u64 {
@@ -186,6 +194,7 @@ impl BagEventReader {
                     &mut self.pending.buf,
                 )?;
                 self.messages += 1;
+                self.first_stamp.get_or_insert(meta.stamp);
                 if !self.sensor_fixed {
                     if let Some(s) = meta.sensor {
                         self.info.sensor = Some(s);

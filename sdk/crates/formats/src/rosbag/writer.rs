@@ -85,7 +85,7 @@ pub struct ImuSample {
     /// Time stamp, ns.
     pub stamp_ns: i64,
     /// Orientation quaternion (x, y, z, w); `None` writes the ROS "no orientation"
-    /// convention (covariance[0] = -1).
+    /// convention (`orientation_covariance[0] = -1`).
     pub orientation: Option<[f64; 4]>,
     /// Angular velocity (rad/s), x y z.
     pub angular_velocity: [f64; 3],
