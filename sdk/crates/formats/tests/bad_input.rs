@@ -295,7 +295,7 @@ fn evt3_hand_made_stream_decodes_exactly() {
         w3(0x4, 0b1000_0000_0101), // x = 20, 22, 31; base → 32
         w3(0x5, 0b1000_0001),      // x = 32, 39; base → 40
         w3(0xA, 0),                // trigger: skipped
-        w3(0x8, 4095),             // 4095 << 12
+        w3(0x8, 4095),             // 4095 << 12, low bits (5) kept
         w3(0x2, 1),
         w3(0x8, 0), // wrap: +2^24
         w3(0x6, 1),
@@ -310,7 +310,10 @@ fn evt3_hand_made_stream_decodes_exactly() {
     assert_eq!(c.x, vec![10, 20, 22, 31, 32, 39, 1, 2]);
     assert_eq!(c.p, vec![1, 0, 0, 0, 0, 0, 0, 1]);
     assert_eq!(c.y, vec![100; 8]);
-    assert_eq!(c.t, vec![t0, t0, t0, t0, t0, t0, 4095 << 12, (1 << 24) + 1]);
+    assert_eq!(
+        c.t,
+        vec![t0, t0, t0, t0, t0, t0, (4095 << 12) + 5, (1 << 24) + 1]
+    );
     assert_eq!(r.stats().events_without_time, 1);
     assert_eq!(r.stats().skipped_records, 1);
 }

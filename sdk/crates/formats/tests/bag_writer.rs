@@ -340,3 +340,36 @@ fn unindexed_bag_is_scanned() {
     let got = read_all(&mut open(&bag, &OpenOptions::new()).unwrap()).unwrap();
     assert_eq!(got, ecd_events());
 }
+
+#[test]
+fn bags_written_by_rosbags_read_back_exactly() {
+    let Some(python) = python_with_rosbags() else {
+        eprintln!("NOTE: skipping the rosbags-written bags: `python3 -c 'import rosbags'` fails (pip install rosbags)");
+        return;
+    };
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/write_bag_with_rosbags.py");
+    let txt = samples().join("ecd_slider_depth/events.txt");
+    let want = ecd_events().slice(0..12_345);
+    for compression in ["none", "bz2", "lz4"] {
+        let dir = tempfile::tempdir().unwrap();
+        let bag = dir.path().join(format!("rosbags_{compression}.bag"));
+        let out = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(&txt)
+            .arg(&bag)
+            .arg(compression)
+            .arg("3000")
+            .arg("12345")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{compression}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut r = open(&bag, &OpenOptions::new()).unwrap();
+        assert_eq!(r.info().sensor, Some(DAVIS240));
+        assert_eq!(read_all(&mut r).unwrap(), want, "{compression}");
+    }
+}

@@ -8,6 +8,9 @@
 //! EXT_TRIGGER (0xA), OTHERS (0xE) and CONTINUED_12 (0xF) carry no CD event. Types 0x1,
 //! 0x9, 0xB, 0xC and 0xD are not defined and mean corrupt data.
 //!
+//! Each time word sets only its own 12 bits (as OpenEB's decoder does): events between a
+//! TIME_HIGH and the next TIME_LOW keep the previous low bits.
+//!
 //! The 24-bit clock wraps every 16.777216 s: a TIME_HIGH that drops by more than half its
 //! range starts a new epoch. Events before the first TIME_HIGH have no known time and are
 //! dropped (counted in [`crate::DecodeStats::events_without_time`]).
@@ -78,7 +81,6 @@ impl Evt3Decoder {
                     self.high_base =
                         self.high_base - self.high_base.rem_euclid(WRAP) + (i64::from(high) << 12);
                     self.time_high = Some(high);
-                    self.time_low = 0;
                 }
                 0x7 | 0xA | 0xE | 0xF => check.stats.skipped_records += 1,
                 kind => {
