@@ -93,8 +93,12 @@ fn time_slices_hold_only_their_events() {
 }
 
 /// A bag with events, IMU and images, as the SLAM methods take it.
-fn write_slam_bag(path: &Path, compression: BagCompression) -> (EventChunk, usize, usize) {
-    let events = ecd_events();
+fn write_slam_bag(
+    path: &Path,
+    compression: BagCompression,
+    n_events: usize,
+) -> (EventChunk, usize, usize) {
+    let events = ecd_events().slice(0..n_events);
     let mut w = BagWriter::create(
         path,
         BagWriterOptions {
@@ -142,7 +146,7 @@ fn write_slam_bag(path: &Path, compression: BagCompression) -> (EventChunk, usiz
 fn slam_bag_event_topic_found_among_imu_and_images() {
     let dir = tempfile::tempdir().unwrap();
     let bag = dir.path().join("slam.bag");
-    let (events, _, _) = write_slam_bag(&bag, BagCompression::Lz4);
+    let (events, _, _) = write_slam_bag(&bag, BagCompression::Lz4, 50_000);
     let mut r = eventlab_formats::BagEventReader::open(&bag, &OpenOptions::new()).unwrap();
     assert_eq!(r.topic(), "/dvs/events");
     assert_eq!(read_all(&mut r).unwrap(), events);
@@ -256,7 +260,8 @@ fn rosbags_reads_our_bag() {
     ] {
         let dir = tempfile::tempdir().unwrap();
         let bag = dir.path().join("slam.bag");
-        let (events, n_imu, n_img) = write_slam_bag(&bag, compression);
+        // 12,345 events keep the Python side (one object per event) quick.
+        let (events, n_imu, n_img) = write_slam_bag(&bag, compression, 12_345);
         let script =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_bag_with_rosbags.py");
         let out = std::process::Command::new(&python)
@@ -273,7 +278,7 @@ fn rosbags_reads_our_bag() {
         let sum_x: u64 = events.x.iter().map(|&x| u64::from(x)).sum();
         let sum_y: u64 = events.y.iter().map(|&y| u64::from(y)).sum();
         let on = events.p.iter().filter(|&&p| p == 1).count() as u64;
-        assert_eq!(json_u64(&stdout, "events"), Some(50_000), "{stdout}");
+        assert_eq!(json_u64(&stdout, "events"), Some(12_345), "{stdout}");
         assert_eq!(json_u64(&stdout, "on"), Some(on), "{stdout}");
         assert_eq!(
             json_u64(&stdout, "first"),
