@@ -12,6 +12,8 @@
 //!
 //! Non-HDF5 formats (text, bags, AEDAT, RAW, DAT, parquet) live in eventlab-formats.
 
+#![deny(missing_docs)]
+
 mod attrs;
 mod codec;
 mod column;
