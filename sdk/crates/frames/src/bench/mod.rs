@@ -3,8 +3,9 @@
 //!
 //! Not a test: it measures, once, on one machine, eventlab's frame generation against its
 //! peers and against the I/O floor, on the same file in the same run:
-//! - **floor**: reading and decompressing the same datasets with the same reader, without
-//!   framing — no framing implementation over this reader can beat it;
+//! - **floor**: reading and decompressing the same datasets with the same reader
+//!   ([`crate::FastEventReader`]), without framing — no framing over this reader can beat
+//!   it; the general `EventReader` is timed too, for reference;
 //! - **eventlab**: frames generated in memory (read on one thread, counted on another);
 //! - **eventlab → file**: the same, plus writing the frames HDF5 (compressed);
 //! - **numpy**: `bench/numpy_frames.py`, the best honest numpy version (h5py reads the
@@ -22,6 +23,8 @@ pub mod memory;
 
 use eventlab_core::{EventChunk, EventSource, Place, SensorSize};
 use eventlab_events::{Compression, EventReader};
+
+use crate::FastEventReader;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -140,8 +143,8 @@ impl FrameSink for ChecksumSink {
     }
 }
 
-fn open(path: &Path) -> Result<EventReader, FramesError> {
-    EventReader::open(path).map_err(FramesError::source)
+fn open(path: &Path) -> Result<FastEventReader, FramesError> {
+    FastEventReader::open(path)
 }
 
 /// Times `f`, with the peak-RSS counter reset first.
@@ -160,8 +163,7 @@ fn measure<T>(
     Ok((secs, rss, out))
 }
 
-fn read_all(path: &Path) -> Result<u64, FramesError> {
-    let mut r = open(path)?;
+fn read_all<S: EventSource>(mut r: S) -> Result<u64, FramesError> {
     let mut chunk = EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS);
     let mut n = 0u64;
     while r
@@ -256,7 +258,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
         report
             .files
             .push((format!("{name}: {}", file.display()), size));
-        read_all(&file)?; // warm the page cache for every tool alike
+        read_all(open(&file)?)?; // warm the page cache for every tool alike
         let unit = open(&file)?.info().time_unit;
         let modes = [
             (
@@ -278,13 +280,22 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 frames,
                 note,
             };
-            let (s, rss, n) = measure(|| read_all(&file))?;
+            let (s, rss, n) = measure(|| read_all(open(&file)?))?;
             report.rows.push(row(
                 "floor",
                 Some(s),
                 rss,
                 None,
-                format!("{n} events read and decompressed"),
+                format!("{n} events read + decompressed (FastEventReader)"),
+            ));
+            let (s, rss, n) =
+                measure(|| read_all(EventReader::open(&file).map_err(FramesError::source)?))?;
+            report.rows.push(row(
+                "EventReader read",
+                Some(s),
+                rss,
+                None,
+                format!("{n} events, the general reader"),
             ));
 
             let hot = HotPixelSet::empty(opts.sensor);
@@ -383,7 +394,7 @@ impl fmt::Display for BenchReport {
             writeln!(f, "\n[{file}, {mode}]")?;
             writeln!(
                 f,
-                "  {:<17} {:>9} {:>12} {:>10} {:>7}  note",
+                "  {:<18} {:>9} {:>12} {:>10} {:>7}  note",
                 "tool", "seconds", "x eventlab", "peak MiB", "frames"
             )?;
             let base = self.seconds(file, mode, "eventlab");
@@ -410,7 +421,7 @@ impl fmt::Display for BenchReport {
                     .unwrap_or_else(|| "-".into());
                 writeln!(
                     f,
-                    "  {:<17} {secs:>9} {ratio:>12} {rss:>10} {frames:>7}  {}",
+                    "  {:<18} {secs:>9} {ratio:>12} {rss:>10} {frames:>7}  {}",
                     r.tool, r.note
                 )?;
             }
