@@ -1,6 +1,7 @@
 //! Benchmark of the report's heavy parts, printed as ratios against the I/O floor.
 //!
-//! `cargo run -p eventlab-report --release --example bench_report -- [side] [runs]`
+//! `cargo run -p eventlab-report --release --example bench_report -- [side] [runs] [overlay.png]`
+//! (the optional third argument saves the benchmark's overlay figure for a look)
 //!
 //! - the match overlay of a `side x side` matrix against the time to read the same matrix
 //!   `.npy` back from disk (the floor: the overlay needs every score);
@@ -41,8 +42,13 @@ fn main() {
     let dir = tempfile::tempdir().expect("temp dir");
 
     // Overlay versus reading the matrix.
+    // Noise plus a low-distance band along the diagonal (what a working method produces).
     let data: Vec<f32> = (0..side * side)
-        .map(|i| ((i as u64 * 2_654_435_761) % 1000) as f32)
+        .map(|i| {
+            let noise = ((i as u64 * 2_654_435_761) % 997) as f32;
+            let off = (i / side).abs_diff(i % side) as f32;
+            noise * 0.5 + off.min(500.0)
+        })
         .collect();
     let truth: Vec<bool> = (0..side * side)
         .map(|i| (i / side).abs_diff(i % side) <= 2)
@@ -55,6 +61,11 @@ fn main() {
         timed(|| eventlab_report::plots::overlay_raster(&back, &truth).expect("overlay"));
     let ((fig, _), figure_s, figure_c) =
         timed(|| eventlab_report::plots::overlay_figure("bench", &back, &truth).expect("figure"));
+    if let Some(out) = args.get(3) {
+        std::fs::write(out, &fig.png).expect("write overlay PNG");
+        std::fs::write(std::path::Path::new(out).with_extension("svg"), &fig.svg)
+            .expect("write overlay SVG");
+    }
     println!(
         "overlay {side}x{side} -> {}x{} px: read .npy {read_s:.3} s wall / {read_c:.3} s cpu; \
          raster {raster_s:.3} / {raster_c:.3} s ({:.2}x read cpu); raster+PNG+SVG {figure_s:.3} / {figure_c:.3} s \

@@ -363,3 +363,40 @@ fn trajectory_metrics_get_their_own_group_and_an_empty_root_gives_an_empty_repor
     // The helper VPR runs (same configuration, repeats 0 and 1) form one group; SLAM the other.
     assert_eq!(s.n_groups, 2);
 }
+
+#[test]
+fn overlay_figure_shows_the_raster_marks() {
+    use eventlab_core::{MatrixKind, ScoreMatrix};
+    // 300 x 300 distance matrix, best match on the diagonal, ground truth |r - q| <= 2.
+    let side = 300usize;
+    let data: Vec<f32> = (0..side * side)
+        .map(|i| (i / side).abs_diff(i % side) as f32)
+        .collect();
+    let truth: Vec<bool> = (0..side * side)
+        .map(|i| (i / side).abs_diff(i % side) <= 2)
+        .collect();
+    let m = ScoreMatrix::new(side, side, data, MatrixKind::Distance);
+    let (fig, raster) = eventlab_report::plots::overlay_figure("diagonal", &m, &truth).unwrap();
+    assert_eq!((raster.true_positives, raster.false_positives), (300, 0));
+    assert_eq!(raster.false_negatives, 5 * 300 - 6 - 300);
+    let mut reader = png::Decoder::new(std::io::Cursor::new(fig.png))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    reader.next_frame(&mut buf).unwrap();
+    let count = |c: [u8; 3]| buf.chunks(3).filter(|p| *p == c).count();
+    // The figure scales the 300 px raster up to the plot area: at least one pixel per mark.
+    assert!(
+        count([0, 190, 0]) >= 300,
+        "TP pixels missing from the figure"
+    );
+    assert!(
+        count([0, 90, 255]) >= 300 * 4 - 6,
+        "FN pixels missing from the figure"
+    );
+    assert_eq!(count([230, 0, 0]), 0, "no FP exists, none may be drawn");
+    assert!(
+        fig.svg.contains("data:image/png;base64,"),
+        "the SVG embeds the raster as one image"
+    );
+}

@@ -18,7 +18,7 @@ use plotters::prelude::*;
 
 use eventlab_core::{MatrixKind, ScoreMatrix};
 
-use super::render::{encode_png, plot_err, render, text, Figure, Plot};
+use super::render::{base64, encode_png, plot_err, render_png, render_svg, text, Figure, Plot};
 
 /// The largest overlay side in pixels.
 pub const MAX_OVERLAY_SIDE: usize = 2000;
@@ -47,11 +47,17 @@ pub struct OverlayRaster {
 /// Computes the overlay of `matrix` and its ground truth `truth` (row-major, same shape).
 ///
 /// # Errors
-/// When `truth` does not have the matrix's shape, or the matrix is empty.
+/// When `truth` or the matrix's data do not have the matrix's shape, or it is empty.
 pub fn overlay_raster(matrix: &ScoreMatrix, truth: &[bool]) -> Result<OverlayRaster, String> {
     let (nr, nq) = (matrix.n_ref, matrix.n_query);
     if nr == 0 || nq == 0 {
         return Err("the matrix is empty".into());
+    }
+    if matrix.data.len() != nr * nq {
+        return Err(format!(
+            "the matrix holds {} scores but claims to be {nr}x{nq}",
+            matrix.data.len()
+        ));
     }
     if truth.len() != nr * nq {
         return Err(format!(
@@ -174,6 +180,12 @@ struct OverlayPlot<'a> {
     raster: &'a OverlayRaster,
     n_ref: usize,
     n_query: usize,
+    /// Blit the raster (bitmap output). The SVG output leaves it out and embeds the raster
+    /// as one compressed PNG instead: plotters' SVG blit writes an uncompressed PNG of the
+    /// scaled image, megabytes for a large matrix.
+    draw_raster: bool,
+    /// Where the plotting area ended up: x, y, width, height in pixels.
+    area: std::cell::Cell<(i32, i32, u32, u32)>,
 }
 
 const LEFT: u32 = 70;
@@ -206,6 +218,11 @@ impl Plot for OverlayPlot<'_> {
             .draw()
             .map_err(plot_err)?;
         let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let (px, py) = chart.plotting_area().get_base_pixel();
+        self.area.set((px, py, pw, ph));
+        if !self.draw_raster {
+            return Ok(());
+        }
         let scaled = resize_nearest(self.raster, pw as usize, ph as usize);
         let element = BitMapElement::with_owned_buffer((0.0, self.n_ref as f64), (pw, ph), scaled)
             .ok_or("the overlay buffer does not match its size")?;
@@ -240,13 +257,37 @@ pub fn overlay_figure(
     truth: &[bool],
 ) -> Result<(Figure, OverlayRaster), String> {
     let raster = overlay_raster(matrix, truth)?;
-    let fig = render(&OverlayPlot {
+    let mut plot = OverlayPlot {
         title,
         raster: &raster,
         n_ref: matrix.n_ref,
         n_query: matrix.n_query,
-    })?;
-    Ok((fig, raster))
+        draw_raster: true,
+        area: std::cell::Cell::new((0, 0, 0, 0)),
+    };
+    let (width, height) = plot.size();
+    let png = render_png(&plot)?;
+    plot.draw_raster = false;
+    let svg = render_svg(&plot)?;
+    let (x, y, w, h) = plot.area.get();
+    let image = format!(
+        "<image x=\"{x}\" y=\"{y}\" width=\"{w}\" height=\"{h}\" preserveAspectRatio=\"none\" \
+         style=\"image-rendering:pixelated\" href=\"data:image/png;base64,{}\"/>\n",
+        base64(&raster_png(&raster)?)
+    );
+    let svg = match svg.rfind("</svg>") {
+        Some(end) => format!("{}{image}{}", &svg[..end], &svg[end..]),
+        None => return Err("the SVG backend wrote no closing tag".into()),
+    };
+    Ok((
+        Figure {
+            width,
+            height,
+            png,
+            svg,
+        },
+        raster,
+    ))
 }
 
 /// The bare decimated image as PNG bytes (no axes), for quick looks and tests.

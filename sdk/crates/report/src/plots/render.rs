@@ -47,6 +47,17 @@ pub fn plot_err<E: std::fmt::Debug>(e: E) -> String {
 
 /// Renders `plot` as PNG and SVG.
 pub fn render(plot: &impl Plot) -> Result<Figure, String> {
+    let (width, height) = plot.size();
+    Ok(Figure {
+        width,
+        height,
+        png: render_png(plot)?,
+        svg: render_svg(plot)?,
+    })
+}
+
+/// Renders `plot` as PNG bytes.
+pub fn render_png(plot: &impl Plot) -> Result<Vec<u8>, String> {
     register_font()?;
     let (width, height) = plot.size();
     let mut rgb = vec![255u8; width as usize * height as usize * 3];
@@ -56,7 +67,13 @@ pub fn render(plot: &impl Plot) -> Result<Figure, String> {
         plot.draw(&root)?;
         root.present().map_err(plot_err)?;
     }
-    let png = encode_png(width, height, &rgb)?;
+    encode_png(width, height, &rgb)
+}
+
+/// Renders `plot` as SVG text.
+pub fn render_svg(plot: &impl Plot) -> Result<String, String> {
+    register_font()?;
+    let (width, height) = plot.size();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
@@ -64,12 +81,29 @@ pub fn render(plot: &impl Plot) -> Result<Figure, String> {
         plot.draw(&root)?;
         root.present().map_err(plot_err)?;
     }
-    Ok(Figure {
-        width,
-        height,
-        png,
-        svg,
-    })
+    Ok(svg)
+}
+
+/// Standard base64 (RFC 4648, with padding), for images embedded in SVG.
+pub fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for i in 0..4 {
+            if i <= chunk.len() {
+                out.push(ALPHABET[((n >> (18 - 6 * i)) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
 }
 
 /// Encodes 8-bit RGB pixels as PNG.
@@ -84,6 +118,24 @@ pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String
         w.write_image_data(rgb).map_err(|e| e.to_string())?;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn base64_matches_rfc_4648_vectors() {
+        let cases = [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("foobar", "Zm9vYmFy"),
+        ];
+        for (plain, encoded) in cases {
+            assert_eq!(super::base64(plain.as_bytes()), encoded);
+        }
+    }
 }
 
 /// The standard text style at `size` pixels.
