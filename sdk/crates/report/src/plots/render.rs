@@ -120,6 +120,11 @@ pub fn encode_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String
     Ok(out)
 }
 
+/// The standard text style at `size` pixels.
+pub fn text(size: u32) -> TextStyle<'static> {
+    TextStyle::from((FAMILY, size).into_font())
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -136,9 +141,4 @@ mod tests {
             assert_eq!(super::base64(plain.as_bytes()), encoded);
         }
     }
-}
-
-/// The standard text style at `size` pixels.
-pub fn text(size: u32) -> TextStyle<'static> {
-    TextStyle::from((FAMILY, size).into_font())
 }
