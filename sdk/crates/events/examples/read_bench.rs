@@ -1,7 +1,8 @@
 //! Read throughput of the standard event file against its peers, in one process.
 //!
-//! Writes a synthetic recording (seeded; default 20M events) with `StandardWriter`, then
-//! times, on the same file:
+//! Generates a synthetic recording (seeded; default 20M events), times writing it with
+//! `StandardWriter` against libhdf5 compressing the same datasets itself, then times, on
+//! the written file:
 //! - `EventReader` streaming it (what the frame builders do);
 //! - a plain libhdf5 read of the same four datasets (`read_raw`, libhdf5's own serial
 //!   decompression under hdf5-metno's global lock), as h5py would;
@@ -64,33 +65,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         compression,
         ..WriteOptions::default()
     };
+    let gen_start = Instant::now();
+    let mut events = EventChunk::with_capacity(n);
+    let mut t: i64 = 1_600_000_000_000_000_000;
+    for _ in 0..n {
+        t += rng.gen_range(0..2000);
+        events.push(
+            t,
+            rng.gen_range(0..640),
+            rng.gen_range(0..480),
+            rng.gen_range(0..2),
+        );
+    }
+    println!("generate: {:.2} s", gen_start.elapsed().as_secs_f64());
+
+    // Writing: StandardWriter (parallel shuffle+deflate, raw chunk writes) in 1M-event
+    // appends, against libhdf5 compressing the same datasets itself.
     let write_start = Instant::now();
     let mut writer = StandardWriter::create_with(&path, &meta, &options)?;
-    let mut t: i64 = 1_600_000_000_000_000_000;
-    let mut chunk = EventChunk::with_capacity(1 << 20);
-    let mut left = n;
-    while left > 0 {
-        chunk.clear();
-        for _ in 0..left.min(1 << 20) {
-            t += rng.gen_range(0..2000);
-            chunk.push(
-                t,
-                rng.gen_range(0..640),
-                rng.gen_range(0..480),
-                rng.gen_range(0..2),
-            );
-        }
-        left -= chunk.len();
-        writer.append(&chunk)?;
+    let mut i = 0;
+    while i < n {
+        let j = (i + (1 << 20)).min(n);
+        writer.append(&events.slice(i..j))?;
+        i = j;
     }
     writer.finish()?;
     let write_s = write_start.elapsed().as_secs_f64();
+    let plain_path = dir.path().join("plain.h5");
+    let plain_write_start = Instant::now();
+    {
+        let f = hdf5::File::create(&plain_path)?;
+        let builder = || {
+            let b = f.new_dataset_builder().chunk(options.chunk_events);
+            match compression {
+                Compression::None => b,
+                Compression::Deflate { level } => b.shuffle().deflate(level),
+            }
+        };
+        builder().with_data(&events.t).create("t")?;
+        builder().with_data(&events.x).create("x")?;
+        builder().with_data(&events.y).create("y")?;
+        builder().with_data(&events.p).create("p")?;
+    }
+    let plain_write_s = plain_write_start.elapsed().as_secs_f64();
+    drop(events);
     let bytes = std::fs::metadata(&path)?.len();
     println!(
-        "write (generate + validate + compress): {write_s:.2} s, {:.1} Mev/s, file {:.1} MB ({:.2} bytes/event)",
+        "StandardWriter     : {write_s:.3} s  {:>7.1} Mev/s, file {:.1} MB ({:.2} bytes/event)",
         n as f64 / write_s / 1e6,
         bytes as f64 / 1e6,
         bytes as f64 / n as f64
+    );
+    println!(
+        "plain libhdf5 write: {plain_write_s:.3} s  {:>7.1} Mev/s  (StandardWriter {:.2}x faster)",
+        n as f64 / plain_write_s / 1e6,
+        plain_write_s / write_s
     );
 
     // 1. EventReader streaming.

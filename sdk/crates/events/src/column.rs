@@ -222,18 +222,72 @@ impl Column {
         };
         let ds = &self.ds;
         Ok(match self.storage {
-            StorageType::U8 => ColumnData::U8(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::U16 => ColumnData::U16(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::U32 => ColumnData::U32(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::U64 => ColumnData::U64(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::I8 => ColumnData::I8(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::I16 => ColumnData::I16(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::I32 => ColumnData::I32(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::I64 => ColumnData::I64(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::F32 => ColumnData::F32(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
-            StorageType::F64 => ColumnData::F64(ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0),
+            StorageType::U8 => ColumnData::U8(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::U16 => ColumnData::U16(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::U32 => ColumnData::U32(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::U64 => ColumnData::U64(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::I8 => ColumnData::I8(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::I16 => ColumnData::I16(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::I32 => ColumnData::I32(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::I64 => ColumnData::I64(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::F32 => ColumnData::F32(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
+            StorageType::F64 => ColumnData::F64(
+                ds.read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0,
+            ),
             StorageType::Bool => {
-                let v: Vec<bool> = ds.read_slice_1d(r).map_err(fail)?.into_raw_vec_and_offset().0;
+                let v: Vec<bool> = ds
+                    .read_slice_1d(r)
+                    .map_err(fail)?
+                    .into_raw_vec_and_offset()
+                    .0;
                 ColumnData::Bool(v.into_iter().map(u8::from).collect())
             }
         })
