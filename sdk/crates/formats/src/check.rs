@@ -67,7 +67,7 @@ impl EventCheck {
     }
 
     /// Checks one event and pushes it to `out`.
-    #[inline]
+    #[inline(always)]
     pub fn accept(
         &mut self,
         out: &mut EventChunk,
@@ -84,16 +84,7 @@ impl EventCheck {
         }
         if let Some(s) = self.sensor {
             if !s.contains(x, y) {
-                return Err(FormatError::OutsideSensor {
-                    path: self.ctx.path.clone(),
-                    format: self.ctx.format,
-                    offset,
-                    index: self.stats.events,
-                    x,
-                    y,
-                    width: s.width,
-                    height: s.height,
-                });
+                return Err(self.outside(s, x, y, offset));
             }
         }
         self.last_t = Some(t);
@@ -104,6 +95,20 @@ impl EventCheck {
         out.y.push(y);
         out.p.push(p);
         Ok(())
+    }
+
+    #[cold]
+    fn outside(&self, s: SensorSize, x: u16, y: u16, offset: u64) -> FormatError {
+        FormatError::OutsideSensor {
+            path: self.ctx.path.clone(),
+            format: self.ctx.format,
+            offset,
+            index: self.stats.events,
+            x,
+            y,
+            width: s.width,
+            height: s.height,
+        }
     }
 
     #[cold]
