@@ -5,13 +5,15 @@
 //! realistic traverses with known ground truth. The pieces, in the order data flows:
 //! [`route`] (the road) → [`world`] and [`texture`] (what stands beside it) → [`motion`]
 //! (where the camera is, when) → [`render`] (log intensity per pixel) → [`sim`] (the DVS
-//! pixel model, as an [`eventlab_core::EventSource`]). [`params`] holds every parameter and
-//! the presets of the embedded `synthetic.yaml`.
+//! pixel model, as an [`eventlab_core::EventSource`]) → [`output`] (standard event file,
+//! track CSV, metadata; cached). [`params`] holds every parameter and the presets of the
+//! embedded `synthetic.yaml`.
 
 pub mod camera;
 pub mod fastmath;
 pub mod hash;
 pub mod motion;
+pub mod output;
 pub mod params;
 pub mod render;
 pub mod route;
@@ -19,5 +21,6 @@ pub mod sim;
 pub mod texture;
 pub mod world;
 
+pub use output::{generate, GenerateError, GeneratedTraverse, TraverseMetadata};
 pub use params::{ParamsError, SyntheticConfig, TraverseParams};
 pub use sim::{EventCounts, Simulator};
