@@ -149,6 +149,22 @@ impl LayoutMapping {
         m
     }
 
+    /// Names accepted by [`LayoutMapping::known`].
+    pub const KNOWN: &'static [&'static str] =
+        &["standard", "eventlab_v0", "nsavp", "dsec", "e2vid"];
+
+    /// A known layout by name (what a dataset YAML can write instead of a full mapping).
+    pub fn known(name: &str) -> Option<Self> {
+        match name {
+            "standard" => Some(Self::standard()),
+            "eventlab_v0" => Some(Self::eventlab_v0()),
+            "nsavp" => Some(Self::nsavp()),
+            "dsec" => Some(Self::dsec()),
+            "e2vid" => Some(Self::e2vid()),
+            _ => None,
+        }
+    }
+
     /// The full HDF5 path of a dataset named in this mapping.
     pub fn resolve(&self, name: &str) -> String {
         if name.starts_with('/') {
@@ -181,6 +197,17 @@ mod tests {
         assert_eq!(m.resolve(&m.t), "/events/ts");
         assert_eq!(m.resolve("/t_offset"), "/t_offset");
         assert_eq!(m.float_output_unit(), TimeUnit::Us);
+    }
+
+    #[test]
+    fn known_layouts_by_name() {
+        for name in LayoutMapping::KNOWN {
+            assert_eq!(
+                LayoutMapping::known(name).map(|m| m.name),
+                Some(name.to_string())
+            );
+        }
+        assert!(LayoutMapping::known("tum-vie").is_none());
     }
 
     #[test]
