@@ -157,45 +157,33 @@ impl Layer {
                 let post = (noclp - *thr).clamp(0.0, 1.0);
                 // The forcing target (`layer.x`): 0.5 for the label, else 0; always 0 for STDP.
                 let target = if forcing && j == label { 0.5f32 } else { 0.0 };
-                if forcing {
-                    let xdiff = (target - post).clamp(0.0, 1.0);
-                    if xdiff != 0.0 {
-                        for ((w, &s), &m) in row.iter_mut().zip(sign).zip(&mpre) {
-                            if s != 0 {
-                                // Same `+` sign on both kinds of synapse (upstream's
-                                // `(-pre·post)·(-eta)` for inhibitory entries).
-                                *w += (m * xdiff) * eta_stdp;
-                            }
-                        }
-                    }
-                } else if post > 0.0 {
-                    let f = 0.5 - post;
-                    for ((w, &s), &p) in row.iter_mut().zip(sign).zip(pre) {
-                        if p > 0.0 {
-                            match s {
-                                1 => *w += f * eta_stdp,
-                                -1 => *w += f * -eta_stdp,
-                                _ => {}
-                            }
-                        }
-                    }
-                }
-                for (w, &s) in row.iter_mut().zip(sign) {
-                    match s {
-                        1 => *w = w.clamp(1e-6, 10.0),
-                        -1 => *w = w.clamp(-10.0, -1e-6),
-                        _ => {}
-                    }
+                // One fused pass per row: learning rule, sign clamp, homeostasis. Signs are
+                // -1/0/1, so multiplying by them (or their square) is exact and the pass is
+                // branch-free; a missing synapse (sign 0) gets +0 and a [0, 0] clamp.
+                let xdiff = (target - post).clamp(0.0, 1.0);
+                let stdp = 0.5 - post;
+                let homeo = if homeostasis { 1.0f32 } else { 0.0 };
+                for (((w, &s), &p), &m) in row.iter_mut().zip(sign).zip(pre).zip(&mpre) {
+                    let s = f32::from(s);
+                    let delta = if forcing {
+                        // Same `+` sign on both kinds of synapse (upstream's
+                        // `(-pre·post)·(-eta)` for inhibitory entries).
+                        (s * s) * ((m * xdiff) * eta_stdp)
+                    } else if p > 0.0 && post > 0.0 {
+                        s * (stdp * eta_stdp)
+                    } else {
+                        0.0
+                    };
+                    let (pos, neg) = (s.max(0.0), s.min(0.0));
+                    let lo = pos * 1e-6 + neg * 10.0;
+                    let hi = pos * 10.0 + neg * 1e-6;
+                    let v = (*w + delta).clamp(lo, hi);
+                    *w = v + homeo * (((noclp * v.min(0.0)) * eta_stdp) * 50.0);
                 }
                 if has_rate && eta_ip > 0.0 {
                     *thr += eta_ip * (target - fire);
                     if *thr < 0.0 {
                         *thr = 0.0;
-                    }
-                }
-                if homeostasis {
-                    for w in row.iter_mut() {
-                        *w += ((noclp * w.min(0.0)) * eta_stdp) * 50.0;
                     }
                 }
             });
