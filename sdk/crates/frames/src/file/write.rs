@@ -64,34 +64,33 @@ pub struct FramesWriter {
     places: Vec<Place>,
     window_index: Vec<u64>,
     written: usize,
-    pending_u16: Vec<Vec<u16>>,
-    pending_u32: Vec<Vec<u32>>,
-    spare_u16: Vec<Vec<u16>>,
+    /// Shuffled, not yet compressed frames of the current batch.
+    pending: Vec<Vec<u8>>,
+    /// Buffers to reuse.
+    spare: Vec<Vec<u8>>,
 }
 
-fn shuffle_deflate(bytes: &[u8], elem: usize) -> std::io::Result<Vec<u8>> {
-    let n = bytes.len() / elem;
-    let mut shuffled = vec![0u8; bytes.len()];
-    for j in 0..elem {
-        let out = &mut shuffled[j * n..(j + 1) * n];
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = bytes[i * elem + j];
+/// Writes `counts` as `elem`-byte little-endian values, byte-shuffled (HDF5's shuffle
+/// filter: all first bytes, then all second bytes, ...), in one pass per byte plane.
+fn shuffled_bytes(counts: &[u32], elem: usize, out: &mut Vec<u8>) {
+    let n = counts.len();
+    out.clear();
+    out.resize(n * elem, 0);
+    for (j, plane) in out.chunks_exact_mut(n.max(1)).enumerate().take(elem) {
+        for (o, &c) in plane.iter_mut().zip(counts) {
+            *o = (c >> (8 * j)) as u8;
         }
     }
+}
+
+/// zlib-deflates one shuffled chunk (HDF5's deflate filter format).
+fn deflate(shuffled: &[u8]) -> std::io::Result<Vec<u8>> {
     let mut enc = flate2::write::ZlibEncoder::new(
-        Vec::with_capacity(bytes.len() / 8 + 64),
+        Vec::with_capacity(shuffled.len() / 8 + 64),
         flate2::Compression::new(DEFLATE_LEVEL),
     );
-    enc.write_all(&shuffled)?;
+    enc.write_all(shuffled)?;
     enc.finish()
-}
-
-fn as_bytes_u16(v: &[u16]) -> Vec<u8> {
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
-}
-
-fn as_bytes_u32(v: &[u32]) -> Vec<u8> {
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
 impl FramesWriter {
@@ -106,9 +105,8 @@ impl FramesWriter {
             places: Vec::new(),
             window_index: Vec::new(),
             written: 0,
-            pending_u16: Vec::new(),
-            pending_u32: Vec::new(),
-            spare_u16: Vec::new(),
+            pending: Vec::new(),
+            spare: Vec::new(),
         };
         w.open = Some(w.open_file(Dtype::U16)?);
         Ok(w)
@@ -151,19 +149,8 @@ impl FramesWriter {
     }
 
     fn flush_pending(&mut self) -> Result<(), FramesError> {
-        let elem = if self.dtype == Dtype::U16 { 2 } else { 4 };
-        let compressed: Vec<std::io::Result<Vec<u8>>> = match self.dtype {
-            Dtype::U16 => self
-                .pending_u16
-                .par_iter()
-                .map(|f| shuffle_deflate(&as_bytes_u16(f), elem))
-                .collect(),
-            Dtype::U32 => self
-                .pending_u32
-                .par_iter()
-                .map(|f| shuffle_deflate(&as_bytes_u32(f), elem))
-                .collect(),
-        };
+        let compressed: Vec<std::io::Result<Vec<u8>>> =
+            self.pending.par_iter().map(|f| deflate(f)).collect();
         let Some(open) = self.open.as_mut() else {
             return Ok(());
         };
@@ -174,8 +161,7 @@ impl FramesWriter {
                 .map_err(|e| FramesError::hdf5(&path, "write frame", e))?;
             self.written += 1;
         }
-        self.spare_u16.append(&mut self.pending_u16);
-        self.pending_u32.clear();
+        self.spare.append(&mut self.pending);
         Ok(())
     }
 
@@ -190,8 +176,9 @@ impl FramesWriter {
             for i in 0..self.written {
                 let frame: Vec<u32> = read_frame_u32(&old.counts, i)
                     .map_err(|e| FramesError::hdf5(&path, "re-read frame", e))?;
-                let chunk = shuffle_deflate(&as_bytes_u32(&frame), 4)
-                    .map_err(|e| FramesError::io(&path, e))?;
+                let mut shuffled = Vec::new();
+                shuffled_bytes(&frame, 4, &mut shuffled);
+                let chunk = deflate(&shuffled).map_err(|e| FramesError::io(&path, e))?;
                 write_chunk(&mut new, i, &chunk, self.layout)
                     .map_err(|e| FramesError::hdf5(new.tmp.path(), "write frame", e))?;
             }
@@ -369,18 +356,13 @@ impl FrameSink for FramesWriter {
         if self.dtype == Dtype::U16 && counts.iter().copied().max().unwrap_or(0) > u16::MAX as u32 {
             self.upgrade_to_u32()?;
         }
-        match self.dtype {
-            Dtype::U16 => {
-                let mut buf = self.spare_u16.pop().unwrap_or_default();
-                buf.clear();
-                buf.extend(counts.iter().map(|&c| c as u16));
-                self.pending_u16.push(buf);
-            }
-            Dtype::U32 => self.pending_u32.push(counts.to_vec()),
-        }
+        let elem = if self.dtype == Dtype::U16 { 2 } else { 4 };
+        let mut buf = self.spare.pop().unwrap_or_default();
+        shuffled_bytes(counts, elem, &mut buf);
+        self.pending.push(buf);
         self.places.push(place);
         self.window_index.push(window_index);
-        if self.pending_u16.len() + self.pending_u32.len() >= BATCH_FRAMES {
+        if self.pending.len() >= BATCH_FRAMES {
             self.flush_pending()?;
         }
         Ok(())
