@@ -13,6 +13,7 @@
 //! instead shuffles and deflates whole chunks itself on the rayon pool and hands the
 //! finished bytes to `H5Dwrite_chunk`. The result is an ordinary shuffle+deflate dataset,
 //! decoded by any HDF5 reader (the tests read it back through libhdf5's own filters).
+//! Uncompressed files are written with ordinary hyperslab writes (a copy is all there is).
 
 use crate::attrs;
 use crate::codec;
@@ -230,6 +231,32 @@ impl StandardWriter {
         if n == 0 {
             return Ok(());
         }
+        if self.options.compression == Compression::None {
+            // Nothing to compress: libhdf5 copies the buffers straight into the file.
+            let start = self.written as usize;
+            let new_len = start + n;
+            let h5 = |e: hdf5::Error| EventsError::hdf5(&self.dest, "cannot write events", &e);
+            let b = &self.buffer;
+            self.t_ds.resize(new_len).map_err(h5)?;
+            self.t_ds
+                .write_slice(&b.t[..n], start..new_len)
+                .map_err(h5)?;
+            self.x_ds.resize(new_len).map_err(h5)?;
+            self.x_ds
+                .write_slice(&b.x[..n], start..new_len)
+                .map_err(h5)?;
+            self.y_ds.resize(new_len).map_err(h5)?;
+            self.y_ds
+                .write_slice(&b.y[..n], start..new_len)
+                .map_err(h5)?;
+            self.p_ds.resize(new_len).map_err(h5)?;
+            self.p_ds
+                .write_slice(&b.p[..n], start..new_len)
+                .map_err(h5)?;
+            self.written = new_len as u64;
+            drain_front(&mut self.buffer, n);
+            return Ok(());
+        }
         let l = self.options.chunk_events;
         let compression = self.options.compression;
         let b = &self.buffer;
@@ -259,8 +286,7 @@ impl StandardWriter {
             write_raw_chunk(ds, offset, bytes).map_err(h5)?;
         }
         self.written = new_len as u64;
-        let rest = self.buffer.slice(n..self.buffer.len());
-        self.buffer = rest;
+        drain_front(&mut self.buffer, n);
         Ok(())
     }
 
@@ -335,6 +361,14 @@ fn new_column<T: hdf5::H5Type>(
         )));
     }
     Ok(ds)
+}
+
+/// Removes the first `n` events of `c`, keeping its allocations.
+fn drain_front(c: &mut EventChunk, n: usize) {
+    c.t.drain(..n);
+    c.x.drain(..n);
+    c.y.drain(..n);
+    c.p.drain(..n);
 }
 
 /// Shuffles and deflates one chunk's bytes, padded with zeros to a full chunk (libhdf5
