@@ -24,17 +24,33 @@ fn read_pngs(dir: &Path) -> Result<MemoryFrames, String> {
     let mut sensor = None;
     for f in &files {
         let file = std::fs::File::open(f).map_err(|e| format!("{}: {e}", f.display()))?;
-        let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().map_err(|e| format!("{}: {e}", f.display()))?;
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .map_err(|e| format!("{}: {e}", f.display()))?;
         let mut buf = vec![0; reader.output_buffer_size().ok_or("png too large")?];
-        let info = reader.next_frame(&mut buf).map_err(|e| format!("{}: {e}", f.display()))?;
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| format!("{}: {e}", f.display()))?;
         if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Eight {
             return Err(format!("{}: expected 8-bit grayscale", f.display()));
         }
         sensor = Some(SensorSize::new(info.width as u16, info.height as u16));
         counts.extend(buf[..info.buffer_size()].iter().map(|&v| u32::from(v)));
     }
-    let places = (0..files.len() as u32).map(|id| Place { id, t_start: 0, t_end: 1, n_events: 0 }).collect();
-    Ok(MemoryFrames { sensor: sensor.ok_or("no png files")?, channels: 1, places, counts })
+    let places = (0..files.len() as u32)
+        .map(|id| Place {
+            id,
+            t_start: 0,
+            t_end: 1,
+            n_events: 0,
+        })
+        .collect();
+    Ok(MemoryFrames {
+        sensor: sensor.ok_or("no png files")?,
+        channels: 1,
+        places,
+        counts,
+    })
 }
 
 fn recall_at_1_tol(m: &ScoreMatrix, tol: u32) -> f64 {
@@ -49,13 +65,19 @@ fn recall_at_1_tol(m: &ScoreMatrix, tol: u32) -> f64 {
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [ref_dir, qry_dir, rest @ ..] = args.as_slice() else {
-        return Err("usage: upstream_example <reference_png_dir> <query_png_dir> [weights.pth]".into());
+        return Err(
+            "usage: upstream_example <reference_png_dir> <query_png_dir> [weights.pth]".into(),
+        );
     };
     let mut reference = read_pngs(Path::new(ref_dir))?;
     let mut query = read_pngs(Path::new(qry_dir))?;
     let weights = rest.first().map(PathBuf::from);
     println!("timebin version carry | R@1(±3) L=0  L=2  L=3");
-    for (timebin, version) in [(250, LensVersion::V0_1_1), (1000, LensVersion::V0_1_1), (1000, LensVersion::V0_1_5)] {
+    for (timebin, version) in [
+        (250, LensVersion::V0_1_1),
+        (1000, LensVersion::V0_1_1),
+        (1000, LensVersion::V0_1_5),
+    ] {
         for carry in [false, true] {
             let params = LensParams {
                 version,
@@ -65,7 +87,8 @@ fn main() -> Result<(), String> {
                 carry_membrane: carry,
                 ..LensParams::default()
             };
-            let r = sample_traverse(&mut reference, &params, "reference").map_err(|e| e.to_string())?;
+            let r =
+                sample_traverse(&mut reference, &params, "reference").map_err(|e| e.to_string())?;
             let q = sample_traverse(&mut query, &params, "query").map_err(|e| e.to_string())?;
             let (model, _) = obtain_model(&r, &params, None).map_err(|e| e.to_string())?;
             let raw = infer(&model, &q, &r.place_ids, &params).map_err(|e| e.to_string())?;

@@ -211,15 +211,18 @@ pub fn infer(
         .iter()
         .map(|p| spike_probabilities(p))
         .collect();
+    let net = IafNetwork::new(model);
     let columns: Vec<Vec<f32>> = if params.carry_membrane {
         // Upstream's state carries over from frame to frame: strictly sequential.
-        let mut net = IafNetwork::new(model);
-        probs.iter().map(|p| net.run(p, &coder)).collect()
+        let mut state = net.rest_state();
+        probs
+            .iter()
+            .map(|p| net.run(&mut state, p, &coder))
+            .collect()
     } else {
-        let net = IafNetwork::new(model);
         probs
             .par_iter()
-            .map(|p| net.clone().run(p, &coder))
+            .map(|p| net.run(&mut net.rest_state(), p, &coder))
             .collect()
     };
     let (n_ref, n_query) = (model.n_output, columns.len());

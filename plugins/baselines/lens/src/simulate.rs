@@ -66,7 +66,7 @@ fn iaf_step(v: &mut [f32], input: &[f32], spikes: &mut [f32]) {
     }
 }
 
-/// The spiking network with its state.
+/// The spiking network's weights, laid out for event-driven simulation.
 #[derive(Debug, Clone)]
 pub struct IafNetwork {
     n_feature: usize,
@@ -75,8 +75,21 @@ pub struct IafNetwork {
     w1t: Vec<f32>,
     /// W2 transposed, [n_feature][n_output].
     w2t: Vec<f32>,
+}
+
+/// The membrane potentials of the two spiking layers (the input layer is stateless).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IafState {
     v_feature: Vec<f32>,
     v_output: Vec<f32>,
+}
+
+impl IafState {
+    /// Sets every membrane potential back to 0.
+    pub fn reset(&mut self) {
+        self.v_feature.fill(0.0);
+        self.v_output.fill(0.0);
+    }
 }
 
 fn transpose(w: &[f32], rows: usize, cols: usize) -> Vec<f32> {
@@ -90,27 +103,27 @@ fn transpose(w: &[f32], rows: usize, cols: usize) -> Vec<f32> {
 }
 
 impl IafNetwork {
-    /// A network at rest (all membrane potentials 0).
+    /// The network of `model`.
     pub fn new(model: &LensModel) -> Self {
         Self {
             n_feature: model.n_feature,
             n_output: model.n_output,
             w1t: transpose(&model.w_feature, model.n_feature, model.n_input),
             w2t: transpose(&model.w_output, model.n_output, model.n_feature),
-            v_feature: vec![0.0; model.n_feature],
-            v_output: vec![0.0; model.n_output],
         }
     }
 
-    /// Sets every membrane potential back to 0.
-    pub fn reset(&mut self) {
-        self.v_feature.fill(0.0);
-        self.v_output.fill(0.0);
+    /// A state at rest (all membrane potentials 0).
+    pub fn rest_state(&self) -> IafState {
+        IafState {
+            v_feature: vec![0.0; self.n_feature],
+            v_output: vec![0.0; self.n_output],
+        }
     }
 
-    /// Runs one frame of spike probabilities `p` for `coder.timebin()` steps and returns the
-    /// output spike count of each output neuron.
-    pub fn run(&mut self, p: &[f32], coder: &RateCoder) -> Vec<f32> {
+    /// Runs one frame of spike probabilities `p` for `coder.timebin()` steps from `state`
+    /// (which it updates) and returns the output spike count of each output neuron.
+    pub fn run(&self, state: &mut IafState, p: &[f32], coder: &RateCoder) -> Vec<f32> {
         let (nf, no) = (self.n_feature, self.n_output);
         let mut counts = vec![0.0f32; no];
         let mut active = Vec::new();
@@ -126,7 +139,7 @@ impl IafNetwork {
                     *acc += w;
                 }
             }
-            iaf_step(&mut self.v_feature, &i_feature, &mut s_feature);
+            iaf_step(&mut state.v_feature, &i_feature, &mut s_feature);
             i_output.fill(0.0);
             for (j, &s) in s_feature.iter().enumerate() {
                 if s != 0.0 {
@@ -135,7 +148,7 @@ impl IafNetwork {
                     }
                 }
             }
-            iaf_step(&mut self.v_output, &i_output, &mut s_output);
+            iaf_step(&mut state.v_output, &i_output, &mut s_output);
             for (c, &s) in counts.iter_mut().zip(&s_output) {
                 *c += s;
             }

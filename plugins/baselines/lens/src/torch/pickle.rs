@@ -527,9 +527,11 @@ impl Machine<'_> {
                         }
                     }
                 }
-                other => return self.fail(format!(
+                other => {
+                    return self.fail(format!(
                     "unsupported pickle opcode 0x{other:02x} (a torch state dict does not need it)"
-                )),
+                ))
+                }
             }
         }
     }
