@@ -1,7 +1,7 @@
 //! Runs the frame benchmark and prints its table.
 //!
 //! `cargo run --release -p eventlab-frames --example bench_frames -- [--events N]
-//! [--seconds S] [--dir DIR] [--python PY | --no-python] [--json]`
+//! [--seconds S] [--dir DIR] [--python PY | --no-python] [--repeats N] [--json]`
 
 use eventlab_frames::{run_frames_benchmark, BenchOptions};
 
@@ -29,6 +29,7 @@ fn main() {
             "--python" => opts.python = Some(value("--python")),
             "--no-python" => opts.python = None,
             "--json" => json = true,
+            "--repeats" => opts.repeats = number("--repeats", value("--repeats")) as usize,
             other => {
                 eprintln!("unknown argument {other:?}");
                 std::process::exit(2)

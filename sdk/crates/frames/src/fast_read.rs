@@ -185,17 +185,47 @@ fn raw_chunk(ds: &hdf5::Dataset, index: usize, chunk: usize) -> Option<Vec<u8>> 
     })
 }
 
-/// Inflates one raw chunk of `chunk` values of `elem` bytes (little-endian, optionally
-/// byte-shuffled) into `out` (which may be shorter: the dataset's last chunk).
-fn decode_into<T: Copy>(
-    raw: &[u8],
-    elem: usize,
-    shuffle: bool,
-    chunk: usize,
-    out: &mut [T],
-    from_le: fn(&[u8]) -> T,
-) -> Result<(), String> {
-    let mut bytes = vec![0u8; chunk * elem];
+/// A column element: how its little-endian bytes (plain or byte-shuffled) become values.
+trait Elem: Copy + Default + Send + Sync + hdf5::H5Type {
+    /// Bytes per value.
+    const SIZE: usize;
+    /// Values from shuffled bytes: plane `j` holds byte `j` of every value of the chunk.
+    fn unshuffle(bytes: &[u8], chunk: usize, out: &mut [Self]);
+    /// Values from plain little-endian bytes.
+    fn from_plain(bytes: &[u8], out: &mut [Self]);
+}
+
+macro_rules! elem {
+    ($t:ty, $n:expr) => {
+        impl Elem for $t {
+            const SIZE: usize = $n;
+            fn unshuffle(bytes: &[u8], chunk: usize, out: &mut [Self]) {
+                for (i, o) in out.iter_mut().enumerate() {
+                    let mut v = [0u8; $n];
+                    for (j, b) in v.iter_mut().enumerate() {
+                        *b = bytes[j * chunk + i];
+                    }
+                    *o = <$t>::from_le_bytes(v);
+                }
+            }
+            fn from_plain(bytes: &[u8], out: &mut [Self]) {
+                for (o, b) in out.iter_mut().zip(bytes.chunks_exact($n)) {
+                    let mut v = [0u8; $n];
+                    v.copy_from_slice(b);
+                    *o = <$t>::from_le_bytes(v);
+                }
+            }
+        }
+    };
+}
+elem!(i64, 8);
+elem!(u16, 2);
+elem!(u8, 1);
+
+/// Inflates one raw chunk of `chunk` values (optionally byte-shuffled) into `out`, which
+/// may be shorter than `chunk` (the dataset's last chunk).
+fn decode_into<T: Elem>(raw: &[u8], shuffle: bool, chunk: usize, out: &mut [T]) -> Result<(), String> {
+    let mut bytes = vec![0u8; chunk * T::SIZE];
     let mut d = flate2::Decompress::new(true);
     match d.decompress(raw, &mut bytes, flate2::FlushDecompress::Finish) {
         Ok(flate2::Status::StreamEnd) if d.total_out() as usize == bytes.len() => {}
@@ -209,41 +239,19 @@ fn decode_into<T: Copy>(
         Err(e) => return Err(format!("corrupt deflate stream: {e}")),
     }
     if shuffle {
-        let mut v = [0u8; 8];
-        for (i, o) in out.iter_mut().enumerate() {
-            for (j, b) in v[..elem].iter_mut().enumerate() {
-                *b = bytes[j * chunk + i];
-            }
-            *o = from_le(&v[..elem]);
-        }
+        T::unshuffle(&bytes, chunk, out);
     } else {
-        for (o, b) in out.iter_mut().zip(bytes.chunks_exact(elem)) {
-            *o = from_le(b);
-        }
+        T::from_plain(&bytes, out);
     }
     Ok(())
 }
 
-fn le_i64(b: &[u8]) -> i64 {
-    let mut a = [0u8; 8];
-    a.copy_from_slice(&b[..8]);
-    i64::from_le_bytes(a)
-}
-fn le_u16(b: &[u8]) -> u16 {
-    u16::from_le_bytes([b[0], b[1]])
-}
-fn le_u8(b: &[u8]) -> u8 {
-    b[0]
-}
-
-fn read_column_fast<T: Copy + Send + Default + hdf5::H5Type>(
+fn read_column_fast<T: Elem>(
     path: &Path,
     ds: &hdf5::Dataset,
     cols: &Columns,
     range: std::ops::Range<usize>,
-    elem: usize,
     out: &mut Vec<T>,
-    from_le: fn(&[u8]) -> T,
 ) -> Result<bool, FramesError> {
     let n = range.len();
     out.clear();
@@ -251,7 +259,7 @@ fn read_column_fast<T: Copy + Send + Default + hdf5::H5Type>(
         let a = ds
             .read_slice_1d::<T, _>(range)
             .map_err(hdf5_err(path, "read events"))?;
-        out.extend(a.iter().copied());
+        *out = a.into_raw_vec_and_offset().0;
         return Ok(true);
     }
     let Pipeline::Deflate { shuffle } = cols.pipeline else {
@@ -269,7 +277,7 @@ fn read_column_fast<T: Copy + Send + Default + hdf5::H5Type>(
     out.resize(n_chunks * cols.chunk, T::default());
     out.par_chunks_mut(cols.chunk)
         .zip(raws.par_iter())
-        .try_for_each(|(o, raw)| decode_into(raw, elem, shuffle, cols.chunk, o, from_le))
+        .try_for_each(|(o, raw)| decode_into(raw, shuffle, cols.chunk, o))
         .map_err(|reason| {
             FramesError::BadEvents(format!(
                 "{}: dataset {}: {reason}",
@@ -309,10 +317,10 @@ impl EventSource for FastEventReader {
         let path = self.path.as_path();
         let mut fast = aligned || cols.pipeline == Pipeline::Plain;
         if fast {
-            fast = read_column_fast(path, &cols.t, cols, range.clone(), 8, &mut out.t, le_i64)?
-                && read_column_fast(path, &cols.x, cols, range.clone(), 2, &mut out.x, le_u16)?
-                && read_column_fast(path, &cols.y, cols, range.clone(), 2, &mut out.y, le_u16)?
-                && read_column_fast(path, &cols.p, cols, range.clone(), 1, &mut out.p, le_u8)?;
+            fast = read_column_fast(path, &cols.t, cols, range.clone(), &mut out.t)?
+                && read_column_fast(path, &cols.x, cols, range.clone(), &mut out.x)?
+                && read_column_fast(path, &cols.y, cols, range.clone(), &mut out.y)?
+                && read_column_fast(path, &cols.p, cols, range.clone(), &mut out.p)?;
         }
         if !fast {
             self.slow_reads += 1;

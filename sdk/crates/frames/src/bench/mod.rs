@@ -54,6 +54,8 @@ pub struct BenchOptions {
     pub python: Option<String>,
     /// Seed of the synthetic recording.
     pub seed: u64,
+    /// Runs per step; the fastest is reported (tonic runs once: it is slow).
+    pub repeats: usize,
 }
 
 impl Default for BenchOptions {
@@ -68,6 +70,7 @@ impl Default for BenchOptions {
             events_per_frame: 25_000,
             python: Some("python3".into()),
             seed: 2026,
+            repeats: 3,
         }
     }
 }
@@ -104,6 +107,8 @@ pub struct BenchReport {
     pub seed: u64,
     /// Threads rayon used for decompression.
     pub threads: usize,
+    /// Runs per step (the fastest is reported).
+    pub repeats: usize,
 }
 
 /// Counts frames; touches each so no work can be skipped.
@@ -148,19 +153,25 @@ fn open(path: &Path) -> Result<FastEventReader, FramesError> {
 }
 
 /// Times `f`, with the peak-RSS counter reset first.
+/// Runs `f` `repeats` times; the fastest time (the least disturbed by other load on the
+/// machine) and the largest peak memory are kept.
 fn measure<T>(
-    f: impl FnOnce() -> Result<T, FramesError>,
+    repeats: usize,
+    mut f: impl FnMut() -> Result<T, FramesError>,
 ) -> Result<(f64, Option<f64>, T), FramesError> {
-    let resettable = memory::reset_peak_rss();
-    let t0 = Instant::now();
-    let out = f()?;
-    let secs = t0.elapsed().as_secs_f64();
-    let rss = if resettable {
-        memory::peak_rss_mib()
-    } else {
-        None
-    };
-    Ok((secs, rss, out))
+    let mut best: Option<(f64, Option<f64>, T)> = None;
+    for _ in 0..repeats.max(1) {
+        let resettable = memory::reset_peak_rss();
+        let t0 = Instant::now();
+        let out = f()?;
+        let secs = t0.elapsed().as_secs_f64();
+        let rss = if resettable { memory::peak_rss_mib() } else { None };
+        best = Some(match best {
+            None => (secs, rss, out),
+            Some((s, r, _)) => (s.min(secs), r.into_iter().chain(rss).reduce(f64::max), out),
+        });
+    }
+    best.ok_or_else(|| FramesError::InvalidParams("no repeat ran".into()))
 }
 
 fn read_all<S: EventSource>(mut r: S) -> Result<u64, FramesError> {
@@ -238,6 +249,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
         rows: vec![],
         seed: opts.seed,
         threads: rayon::current_num_threads(),
+        repeats: opts.repeats,
     };
     let recordings = [
         ("plain", Compression::None),
@@ -280,7 +292,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 frames,
                 note,
             };
-            let (s, rss, n) = measure(|| read_all(open(&file)?))?;
+            let (s, rss, n) = measure(opts.repeats, || read_all(open(&file)?))?;
             report.rows.push(row(
                 "floor",
                 Some(s),
@@ -289,7 +301,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 format!("{n} events read + decompressed (FastEventReader)"),
             ));
             let (s, rss, n) =
-                measure(|| read_all(EventReader::open(&file).map_err(FramesError::source)?))?;
+                measure(opts.repeats, || read_all(EventReader::open(&file).map_err(FramesError::source)?))?;
             report.rows.push(row(
                 "EventReader read",
                 Some(s),
@@ -299,7 +311,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
             ));
 
             let hot = HotPixelSet::empty(opts.sensor);
-            let (s, rss, sink) = measure(|| {
+            let (s, rss, sink) = measure(opts.repeats, || {
                 let mut sink = CountingSink::default();
                 generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
                 Ok(sink)
@@ -315,7 +327,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
 
             let out = opts.work_dir.join("bench-frames-out.h5");
             let (s, rss, _) =
-                measure(|| build_frames_file(&mut || open(&file), &params, "bench", "", &out))?;
+                measure(opts.repeats, || build_frames_file(&mut || open(&file), &params, "bench", "", &out))?;
             let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
             let _ = std::fs::remove_file(&out);
             report.rows.push(row(
@@ -336,7 +348,18 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
             generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut check)?;
             let window_ticks = params.window_ticks(unit)?;
             for tool in ["numpy", "tonic"] {
-                match run_peer(python, &script, &file, opts, window_ticks, tool) {
+                let runs = if tool == "numpy" { opts.repeats.max(1) } else { 1 };
+                let mut result = run_peer(python, &script, &file, opts, window_ticks, tool);
+                for _ in 1..runs {
+                    if let (Ok(best), Ok(next)) =
+                        (&mut result, run_peer(python, &script, &file, opts, window_ticks, tool))
+                    {
+                        if next.total_s < best.total_s {
+                            *best = next;
+                        }
+                    }
+                }
+                match result {
                     Ok(p) if p.skipped.is_some() => report.rows.push(row(
                         tool,
                         None,
@@ -377,8 +400,8 @@ impl fmt::Display for BenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "eventlab frame benchmark: {} events, seed {}, {} rayon threads",
-            self.n_events, self.seed, self.threads
+            "eventlab frame benchmark: {} events, seed {}, {} rayon threads, best of {} runs",
+            self.n_events, self.seed, self.threads, self.repeats
         )?;
         for (name, size) in &self.files {
             writeln!(f, "  {name} ({:.1} MB)", *size as f64 / 1e6)?;
