@@ -44,6 +44,7 @@ impl EventChunk {
         self.t.is_empty()
     }
     /// Appends one event.
+    #[inline]
     pub fn push(&mut self, t: i64, x: u16, y: u16, p: u8) {
         self.t.push(t);
         self.x.push(x);

@@ -4,7 +4,7 @@
 //! them directly. Reading refuses what it cannot represent (Fortran order, big endian,
 //! object arrays) with a message naming the file, instead of silently reinterpreting.
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::atomic::{self, AtomicWriteError};
