@@ -224,7 +224,12 @@ elem!(u8, 1);
 
 /// Inflates one raw chunk of `chunk` values (optionally byte-shuffled) into `out`, which
 /// may be shorter than `chunk` (the dataset's last chunk).
-fn decode_into<T: Elem>(raw: &[u8], shuffle: bool, chunk: usize, out: &mut [T]) -> Result<(), String> {
+fn decode_into<T: Elem>(
+    raw: &[u8],
+    shuffle: bool,
+    chunk: usize,
+    out: &mut [T],
+) -> Result<(), String> {
     let mut bytes = vec![0u8; chunk * T::SIZE];
     let mut d = flate2::Decompress::new(true);
     match d.decompress(raw, &mut bytes, flate2::FlushDecompress::Finish) {

@@ -165,7 +165,11 @@ fn measure<T>(
         let t0 = Instant::now();
         let out = f()?;
         let secs = t0.elapsed().as_secs_f64();
-        let rss = if resettable { memory::peak_rss_mib() } else { None };
+        let rss = if resettable {
+            memory::peak_rss_mib()
+        } else {
+            None
+        };
         best = Some(match best {
             None => (secs, rss, out),
             Some((s, r, _)) => (s.min(secs), r.into_iter().chain(rss).reduce(f64::max), out),
@@ -300,8 +304,9 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 None,
                 format!("{n} events read + decompressed (FastEventReader)"),
             ));
-            let (s, rss, n) =
-                measure(opts.repeats, || read_all(EventReader::open(&file).map_err(FramesError::source)?))?;
+            let (s, rss, n) = measure(opts.repeats, || {
+                read_all(EventReader::open(&file).map_err(FramesError::source)?)
+            })?;
             report.rows.push(row(
                 "EventReader read",
                 Some(s),
@@ -326,8 +331,9 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
             ));
 
             let out = opts.work_dir.join("bench-frames-out.h5");
-            let (s, rss, _) =
-                measure(opts.repeats, || build_frames_file(&mut || open(&file), &params, "bench", "", &out))?;
+            let (s, rss, _) = measure(opts.repeats, || {
+                build_frames_file(&mut || open(&file), &params, "bench", "", &out)
+            })?;
             let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
             let _ = std::fs::remove_file(&out);
             report.rows.push(row(
@@ -348,12 +354,17 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
             generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut check)?;
             let window_ticks = params.window_ticks(unit)?;
             for tool in ["numpy", "tonic"] {
-                let runs = if tool == "numpy" { opts.repeats.max(1) } else { 1 };
+                let runs = if tool == "numpy" {
+                    opts.repeats.max(1)
+                } else {
+                    1
+                };
                 let mut result = run_peer(python, &script, &file, opts, window_ticks, tool);
                 for _ in 1..runs {
-                    if let (Ok(best), Ok(next)) =
-                        (&mut result, run_peer(python, &script, &file, opts, window_ticks, tool))
-                    {
+                    if let (Ok(best), Ok(next)) = (
+                        &mut result,
+                        run_peer(python, &script, &file, opts, window_ticks, tool),
+                    ) {
                         if next.total_s < best.total_s {
                             *best = next;
                         }
