@@ -19,6 +19,7 @@ pub mod error;
 pub mod model;
 pub mod params;
 pub mod pipeline;
+pub mod plugin;
 pub mod preprocess;
 pub mod rng;
 pub mod sequence;
@@ -32,3 +33,4 @@ pub use params::{LensParams, LensVersion, Roi};
 pub use pipeline::{
     infer, obtain_model, run, sample_traverse, train_on, LensOutput, ModelSource, SampledTraverse,
 };
+pub use plugin::{eventlab_root_module, LensBaseline};

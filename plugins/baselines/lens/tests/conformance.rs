@@ -1,0 +1,9 @@
+//! The baseline conformance suite, in-process through this crate's rlib.
+//! (`eventlab test-plugin lens` runs the same suite through the built cdylib.)
+
+#[test]
+fn conformance() {
+    eventlab_plugin_testkit::baseline::assert_conforms(
+        eventlab_baseline_lens::eventlab_root_module,
+    );
+}
