@@ -10,11 +10,20 @@
 #[macro_export]
 macro_rules! export_baseline {
     ($ty:ty) => {
-        /// This library's root module (exported for the eventlab host).
-        #[$crate::__private::abi_stable::export_root_module]
-        pub fn eventlab_root_module() -> $crate::ffi::BaselineMod_Ref {
-            $crate::__private::baseline_module::<$ty>()
+        // A module so that the items abi_stable generates beside the function (an
+        // undocumented static) do not trip `#![deny(missing_docs)]` in plugin crates.
+        #[allow(missing_docs)]
+        #[doc(hidden)]
+        mod __eventlab_root_module {
+            #[allow(unused_imports)]
+            use super::*;
+            /// This library's root module (exported for the eventlab host).
+            #[$crate::__private::abi_stable::export_root_module]
+            pub fn eventlab_root_module() -> $crate::ffi::BaselineMod_Ref {
+                $crate::__private::baseline_module::<$ty>()
+            }
         }
+        pub use __eventlab_root_module::eventlab_root_module;
     };
 }
 
@@ -22,10 +31,19 @@ macro_rules! export_baseline {
 #[macro_export]
 macro_rules! export_dataset {
     ($ty:ty) => {
-        /// This library's root module (exported for the eventlab host).
-        #[$crate::__private::abi_stable::export_root_module]
-        pub fn eventlab_root_module() -> $crate::ffi::DatasetMod_Ref {
-            $crate::__private::dataset_module::<$ty>()
+        // A module so that the items abi_stable generates beside the function (an
+        // undocumented static) do not trip `#![deny(missing_docs)]` in plugin crates.
+        #[allow(missing_docs)]
+        #[doc(hidden)]
+        mod __eventlab_root_module {
+            #[allow(unused_imports)]
+            use super::*;
+            /// This library's root module (exported for the eventlab host).
+            #[$crate::__private::abi_stable::export_root_module]
+            pub fn eventlab_root_module() -> $crate::ffi::DatasetMod_Ref {
+                $crate::__private::dataset_module::<$ty>()
+            }
         }
+        pub use __eventlab_root_module::eventlab_root_module;
     };
 }

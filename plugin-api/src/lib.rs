@@ -25,6 +25,7 @@
 #![allow(non_local_definitions)]
 
 pub mod author;
+pub mod client;
 pub mod docs;
 pub mod error;
 mod export;

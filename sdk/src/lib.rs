@@ -5,3 +5,8 @@
 //! crate and sees them all under stable paths.
 
 pub use eventlab_core as core;
+pub use eventlab_events as events;
+pub use eventlab_frames as frames;
+pub use eventlab_groundtruth as groundtruth;
+pub use eventlab_matching as matching;
+pub use eventlab_metrics as metrics;

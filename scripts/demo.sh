@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The demo: a full offline run on the built-in synthetic dataset (frames, ground truth,
+# a native method, metrics), from a fresh clone including the build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cargo build --release -q -p eventlab-host -p eventlab-dataset-synthetic -p eventlab-baseline-sparse-event
+./target/release/eventlab run sparse_event synthetic day night "$@"

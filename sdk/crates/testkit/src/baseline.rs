@@ -1,0 +1,203 @@
+//! The baseline conformance suite.
+//!
+//! Cases: `info` (kind, name, versions), `schema` (params schema is a JSON object),
+//! `defaults` (the YAML defaults instantiate), `invalid-params` (an unknown key is refused
+//! with `invalid-params`, not a panic), `lifecycle` (format_data → build_execute → run →
+//! parse_results on fixture frames: matrices under the output folder, sidecars consistent,
+//! place ids within the frames, one primary), `cleanup` (idempotent), `determinism`
+//! (the same seed gives bit-identical matrices).
+
+use std::path::{Path, PathBuf};
+
+use eventlab_core::ScoreMatrix;
+use eventlab_plugin_api::client::{BaselineClient, BaselineInstance};
+use eventlab_plugin_api::ffi::BaselineMod_Ref;
+use eventlab_plugin_api::types::{Execution, MethodOutput, RunContext, TimeUnitName, TraverseInput};
+use eventlab_plugin_api::PluginKind;
+
+use crate::{fixtures, params_from_defaults, run_cases, CaseResult};
+
+struct Fixture {
+    _dir: tempfile::TempDir,
+    root: PathBuf,
+    ref_frames: PathBuf,
+    query_frames: PathBuf,
+    ref_events: PathBuf,
+    query_events: PathBuf,
+}
+
+fn fixture() -> Result<Fixture, String> {
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let root = dir.path().to_path_buf();
+    let p = fixtures::params();
+    Ok(Fixture {
+        ref_frames: fixtures::frames_file(&root, "reference", 1, &p)?,
+        query_frames: fixtures::frames_file(&root, "query", 2, &p)?,
+        ref_events: fixtures::events_file(&root, "reference", 1)?,
+        query_events: fixtures::events_file(&root, "query", 2)?,
+        root,
+        _dir: dir,
+    })
+}
+
+fn context(fx: &Fixture, run: &str, seed: u64) -> Result<RunContext, String> {
+    let base = fx.root.join(run);
+    for d in ["work", "output", "cache"] {
+        std::fs::create_dir_all(base.join(d)).map_err(|e| e.to_string())?;
+    }
+    let traverse = |seq: &str, events: &Path, frames: &Path| TraverseInput {
+        sequence: seq.into(),
+        events_path: events.into(),
+        frames_path: frames.into(),
+        time_unit: TimeUnitName::Us,
+        sensor: [fixtures::SENSOR.width, fixtures::SENSOR.height],
+    };
+    Ok(RunContext {
+        run_key: format!("conformance-{run}"),
+        dataset: "conformance".into(),
+        reference: traverse("reference", &fx.ref_events, &fx.ref_frames),
+        query: traverse("query", &fx.query_events, &fx.query_frames),
+        frame_params: serde_json::to_value(fixtures::params()).map_err(|e| e.to_string())?,
+        work_dir: base.join("work"),
+        output_dir: base.join("output"),
+        cache_dir: base.join("cache"),
+        seed,
+        threads: 1,
+        extra: Default::default(),
+    })
+}
+
+fn instance(client: &BaselineClient) -> Result<BaselineInstance, String> {
+    let params = params_from_defaults(&client.default_params_yaml(), &serde_json::json!({}))?;
+    client.instantiate(&params).map_err(|e| e.to_string())
+}
+
+/// Runs the lifecycle once; returns the matrices read back.
+fn lifecycle(client: &BaselineClient, fx: &Fixture, run: &str, seed: u64) -> Result<Vec<ScoreMatrix>, String> {
+    let ctx = context(fx, run, seed)?;
+    let mut b = instance(client)?;
+    b.format_data(&ctx).map_err(|e| e.to_string())?;
+    match b.build_execute(&ctx).map_err(|e| e.to_string())? {
+        Execution::InProcess => b.run(&ctx).map_err(|e| e.to_string())?,
+        Execution::Process(spec) => {
+            if spec.program.is_empty() {
+                return Err("build_execute returned a process with an empty program".into());
+            }
+            // External processes are not run by the suite (they may need a GPU or Python);
+            // the shape of the spec is what is checked.
+            return Ok(Vec::new());
+        }
+    }
+    let out = b.parse_results(&ctx).map_err(|e| e.to_string())?;
+    let MethodOutput::Matrices { matrices } = out else {
+        return Err("a VPR baseline must return matrices".into());
+    };
+    if matrices.is_empty() {
+        return Err("parse_results returned no matrix".into());
+    }
+    if matrices.iter().filter(|m| m.primary).count() != 1 {
+        return Err("exactly one matrix must be marked primary".into());
+    }
+    let ref_ids = frame_ids(&fx.ref_frames)?;
+    let query_ids = frame_ids(&fx.query_frames)?;
+    let mut read = Vec::new();
+    for m in &matrices {
+        if !m.path.starts_with(&ctx.output_dir) {
+            return Err(format!("matrix {} is outside the output folder {}", m.path.display(), ctx.output_dir.display()));
+        }
+        let sm = ScoreMatrix::read(&m.path).map_err(|e| e.to_string())?;
+        let kind_ok = matches!(
+            (m.kind, sm.kind),
+            (eventlab_plugin_api::types::MatrixKind::Distance, eventlab_core::MatrixKind::Distance)
+                | (eventlab_plugin_api::types::MatrixKind::Similarity, eventlab_core::MatrixKind::Similarity)
+        );
+        if !kind_ok {
+            return Err(format!("matrix {}: kind in parse_results and in the sidecar disagree", m.path.display()));
+        }
+        if sm.ref_place_ids.iter().any(|id| !ref_ids.contains(id)) || sm.query_place_ids.iter().any(|id| !query_ids.contains(id)) {
+            return Err(format!("matrix {} lists place ids that are not in the frames files", m.path.display()));
+        }
+        if sm.n_ref == 0 || sm.n_query == 0 {
+            return Err(format!("matrix {} is empty", m.path.display()));
+        }
+        read.push(sm);
+    }
+    b.cleanup(&ctx).map_err(|e| format!("cleanup: {e}"))?;
+    b.cleanup(&ctx).map_err(|e| format!("cleanup is not idempotent: {e}"))?;
+    Ok(read)
+}
+
+fn frame_ids(path: &Path) -> Result<Vec<u32>, String> {
+    let f = eventlab_frames::FramesFile::open(path).map_err(|e| e.to_string())?;
+    Ok(f.places().iter().map(|p| p.id).collect())
+}
+
+/// Runs the suite against a loaded baseline; `filter` keeps cases whose label contains it.
+pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult> {
+    let info = client.info();
+    let name = info.name.as_str().to_string();
+    let prefix = format!("kind=baseline plugin={name}");
+    let fx = std::cell::OnceCell::new();
+    let get_fx = || -> Result<&Fixture, String> {
+        if fx.get().is_none() {
+            let f = fixture()?;
+            let _ = fx.set(f);
+        }
+        fx.get().ok_or_else(|| "fixture".to_string())
+    };
+    let cases: Vec<(&'static str, Box<dyn FnOnce() -> Result<(), String> + '_>)> = vec![
+        ("info", Box::new(|| {
+            if info.kind != PluginKind::Baseline {
+                return Err("PluginInfo.kind is not Baseline".into());
+            }
+            if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_') {
+                return Err(format!("name {name:?} must be lowercase letters, digits and _"));
+            }
+            let host_major = eventlab_plugin_api::API_VERSION.split('.').next();
+            if info.api_version.as_str().split('.').next() != host_major {
+                return Err(format!("api_version {} has another major than {}", info.api_version, eventlab_plugin_api::API_VERSION));
+            }
+            if info.version.as_str().split('.').count() != 3 {
+                return Err(format!("version {:?} is not major.minor.patch", info.version));
+            }
+            Ok(())
+        })),
+        ("schema", Box::new(|| match client.params_schema() {
+            serde_json::Value::Object(_) => Ok(()),
+            other => Err(format!("params schema is not a JSON object: {other}")),
+        })),
+        ("defaults", Box::new(|| instance(&client).map(|_| ()))),
+        ("invalid-params", Box::new(|| {
+            let params = params_from_defaults(&client.default_params_yaml(), &serde_json::json!({"__not_a_parameter__": 1}))?;
+            match client.instantiate(&params) {
+                Ok(_) => Err("an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])".into()),
+                Err(e) if e.code == "invalid-params" => Ok(()),
+                Err(e) => Err(format!("an unknown key gave {e} instead of an invalid-params error")),
+            }
+        })),
+        ("lifecycle", Box::new(|| lifecycle(&client, get_fx()?, "lifecycle", 7).map(|_| ()))),
+        ("determinism", Box::new(|| {
+            let fx = get_fx()?;
+            let a = lifecycle(&client, fx, "det-a", 11)?;
+            let b = lifecycle(&client, fx, "det-b", 11)?;
+            let same = a.len() == b.len()
+                && a.iter().zip(&b).all(|(x, y)| x.data.iter().map(|v| v.to_bits()).eq(y.data.iter().map(|v| v.to_bits())));
+            if same {
+                Ok(())
+            } else {
+                Err("two runs with the same seed gave different matrices".into())
+            }
+        })),
+    ];
+    run_cases(&prefix, filter, cases)
+}
+
+/// In-process entry point for a plugin's `tests/conformance.rs`.
+pub fn assert_conforms(root: fn() -> BaselineMod_Ref) {
+    let filter = std::env::var("EVENTLAB_CONFORMANCE_FILTER").ok();
+    let results = run_suite(BaselineClient::new(root()), filter.as_deref());
+    for r in &results {
+        println!("{r}");
+    }
+    crate::assert_all_passed(&results);
+}

@@ -1,0 +1,73 @@
+//! eventlab-plugin-testkit: one conformance suite per plugin kind, run two ways.
+//!
+//! Each plugin's own `tests/conformance.rs` calls [`baseline::assert_conforms`] or
+//! [`dataset::assert_conforms`] with its `eventlab_root_module` function (in-process, through
+//! the rlib); `eventlab test-plugin NAME` and the workspace tests run the same cases against
+//! the built library through dlopen ([`baseline::run_suite`], [`dataset::run_suite`]).
+//! Every case has a label (`baseline=sad case=lifecycle`) and the suites take a filter, as
+//! ripgrep's `SearcherTester` does.
+
+pub mod baseline;
+pub mod dataset;
+mod fixtures;
+
+/// The outcome of one labelled case.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CaseResult {
+    /// `kind=<kind> plugin=<name> case=<case>`.
+    pub label: String,
+    /// `Ok` or the reason it failed.
+    pub outcome: Result<(), String>,
+}
+
+impl CaseResult {
+    /// Whether it passed.
+    pub fn passed(&self) -> bool {
+        self.outcome.is_ok()
+    }
+}
+
+impl std::fmt::Display for CaseResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.outcome {
+            Ok(()) => write!(f, "ok    {}", self.label),
+            Err(e) => write!(f, "FAIL  {}: {e}", self.label),
+        }
+    }
+}
+
+/// Runs named cases, keeping those whose label contains `filter`.
+pub(crate) fn run_cases(
+    prefix: &str,
+    filter: Option<&str>,
+    cases: Vec<(&'static str, Box<dyn FnOnce() -> Result<(), String> + '_>)>,
+) -> Vec<CaseResult> {
+    cases
+        .into_iter()
+        .map(|(name, f)| (format!("{prefix} case={name}"), f))
+        .filter(|(label, _)| filter.is_none_or(|flt| label.contains(flt)))
+        .map(|(label, f)| CaseResult { label, outcome: f() })
+        .collect()
+}
+
+/// Panics with every failed case if any failed (for `#[test]` functions).
+pub fn assert_all_passed(results: &[CaseResult]) {
+    let failed: Vec<String> = results.iter().filter(|r| !r.passed()).map(|r| r.to_string()).collect();
+    assert!(!results.is_empty(), "no conformance case ran");
+    assert!(failed.is_empty(), "conformance failures:\n{}", failed.join("\n"));
+}
+
+/// Merges the plugin's YAML defaults with `overrides` into a params JSON object.
+pub fn params_from_defaults(defaults_yaml: &str, overrides: &serde_json::Value) -> Result<serde_json::Value, String> {
+    let mut base: serde_json::Value =
+        serde_saphyr::from_str(defaults_yaml).map_err(|e| format!("the default params YAML does not parse: {e}"))?;
+    if base.is_null() {
+        base = serde_json::json!({});
+    }
+    if let (Some(b), Some(o)) = (base.as_object_mut(), overrides.as_object()) {
+        for (k, v) in o {
+            b.insert(k.clone(), v.clone());
+        }
+    }
+    Ok(base)
+}

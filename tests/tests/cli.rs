@@ -1,0 +1,126 @@
+//! The `eventlab` command line, end to end.
+
+use std::path::Path;
+
+use eventlab_tests::{run_eventlab, text, workspace_root};
+
+fn copy_tree(src: &Path, dst: &Path) {
+    std::fs::create_dir_all(dst).unwrap();
+    for e in std::fs::read_dir(src).unwrap().flatten() {
+        let name = e.file_name();
+        let n = name.to_string_lossy();
+        if n == "target" || n.starts_with('.') || n == "results" || n == "datasets" {
+            continue;
+        }
+        let to = dst.join(&name);
+        if e.path().is_dir() {
+            copy_tree(&e.path(), &to);
+        } else {
+            std::fs::copy(e.path(), &to).unwrap();
+        }
+    }
+}
+
+#[test]
+fn plugins_list_shows_missing_and_incompatible_entries() {
+    let root = workspace_root();
+    let dir = tempfile::tempdir().unwrap();
+    let registry = format!(
+        "[[plugin]]\nname = \"sad\"\nkind = \"baseline\"\npath = \"{0}/plugins/baselines/sad\"\ncrate = \"eventlab-baseline-sad\"\n\n\
+         [[plugin]]\nname = \"ghost\"\nkind = \"baseline\"\npath = \"{0}/plugins/baselines/sad\"\ncrate = \"eventlab-baseline-ghost\"\n\n\
+         [[plugin]]\nname = \"api_old\"\nkind = \"baseline\"\npath = \"{0}/tests/fixtures/api_old\"\ncrate = \"eventlab-fixture-api-old\"\n\n\
+         [[plugin]]\nname = \"broken\"\nkind = \"baseline\"\ncrate = \"x\"\n",
+        root.display()
+    );
+    std::fs::write(dir.path().join("registry.toml"), registry).unwrap();
+    let out = run_eventlab(dir.path(), &["plugins", "list"], &[]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    let line = |name: &str| t.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("no row for {name}:\n{t}")).to_string();
+    assert!(line("sad ").contains("built") || line("sad ").contains("stale"), "{t}");
+    assert!(line("sad ").contains(eventlab_plugin_api::API_VERSION), "{t}");
+    assert!(line("ghost").ends_with("missing"), "{t}");
+    assert!(line("api_old").contains("incompatible") && line("api_old").contains("0.9.0"), "{t}");
+    assert!(t.contains("entry 4 (broken): missing source"), "{t}");
+}
+
+#[test]
+fn run_on_the_synthetic_dataset_writes_a_run_directory() {
+    let root = workspace_root();
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    let cache = dir.path().join("cache");
+    let out = run_eventlab(
+        &root,
+        &[
+            "run", "sad", "synthetic", "day", "night",
+            "--results", results.to_str().unwrap(),
+            "--set", &format!("data_path={}", dir.path().join("data").display()),
+            "--set", "timewindows=[500]",
+        ],
+        &[("EVENTLAB_CACHE_DIR", cache.to_str().unwrap())],
+    );
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(t.contains("R@1") && t.contains("PR-AUC"), "{t}");
+    let record = find_file(&results, "record.json").unwrap_or_else(|| panic!("no record.json under {}:\n{t}", results.display()));
+    let rec: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    assert_eq!(rec["baseline"], "sad");
+    assert!(rec["metrics"]["vpr"][0]["recall_at_k"][0]["optimistic"].as_f64().is_some(), "{rec}");
+    assert!(rec["timings"]["frames_s"].as_f64().is_some());
+}
+
+fn find_file(dir: &Path, name: &str) -> Option<std::path::PathBuf> {
+    for e in std::fs::read_dir(dir).ok()?.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            if let Some(f) = find_file(&p, name) {
+                return Some(f);
+            }
+        } else if p.file_name().is_some_and(|n| n == name) {
+            return Some(p);
+        }
+    }
+    None
+}
+
+#[test]
+fn unknown_names_and_bad_config_are_clear_errors() {
+    let root = workspace_root();
+    let out = run_eventlab(&root, &["run", "sda", "synthetic", "day", "night"], &[]);
+    let t = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{t}");
+    assert!(t.contains("did you mean \"sad\""), "{t}");
+    assert!(!t.contains("panicked"), "{t}");
+    let out = run_eventlab(&root, &["run", "sad", "synthetic", "day", "night", "--set", "timewindow=[5]"], &[]);
+    let t = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{t}");
+    assert!(t.contains("did you mean \"timewindows\""), "{t}");
+}
+
+/// `eventlab new-plugin baseline foo && eventlab test-plugin foo` in a scratch copy, and the
+/// same for a dataset: the generated crates build and conform with no edits.
+#[test]
+fn new_plugins_build_and_conform_in_a_scratch_copy() {
+    let root = workspace_root();
+    let scratch = tempfile::tempdir().unwrap();
+    copy_tree(&root, scratch.path());
+    let target = eventlab_tests::profile_dir().parent().unwrap().to_path_buf();
+    for (kind, name) in [("baseline", "foo"), ("dataset", "bar")] {
+        let out = run_eventlab(scratch.path(), &["new-plugin", kind, name], &[]);
+        assert!(out.status.success(), "{}", text(&out));
+        let out = run_eventlab(
+            scratch.path(),
+            &["test-plugin", name],
+            &[("EVENTLAB_NO_BUILD", "0"), ("EVENTLAB_PLUGIN_DIR", target.join("debug").to_str().unwrap())],
+        );
+        let t = text(&out);
+        assert!(out.status.success(), "test-plugin {name} failed:\n{t}");
+        assert!(t.contains(" passed, 0 failed"), "{t}");
+    }
+    let registry = std::fs::read_to_string(scratch.path().join("registry.toml")).unwrap();
+    assert!(registry.contains("name = \"foo\"") && registry.contains("name = \"bar\""));
+    let out = run_eventlab(scratch.path(), &["new-plugin", "baseline", "foo"], &[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out).contains("already exists"));
+}
