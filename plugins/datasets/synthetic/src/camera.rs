@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Camera intrinsics and mounting.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CameraParams {
     /// Image width, pixels.

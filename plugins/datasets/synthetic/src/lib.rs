@@ -7,7 +7,7 @@
 //! (where the camera is, when) → [`render`] (log intensity per pixel) → [`sim`] (the DVS
 //! pixel model, as an [`eventlab_core::EventSource`]) → [`output`] (standard event file,
 //! track CSV, metadata; cached). [`params`] holds every parameter and the presets of the
-//! embedded `synthetic.yaml`.
+//! embedded `synthetic.yaml`; [`plugin`] exposes it all as the `synthetic` dataset plugin.
 
 pub mod camera;
 pub mod fastmath;
@@ -15,6 +15,7 @@ pub mod hash;
 pub mod motion;
 pub mod output;
 pub mod params;
+pub mod plugin;
 pub mod render;
 pub mod route;
 pub mod sim;
@@ -23,4 +24,5 @@ pub mod world;
 
 pub use output::{generate, GenerateError, GeneratedTraverse, TraverseMetadata};
 pub use params::{ParamsError, SyntheticConfig, TraverseParams};
+pub use plugin::{eventlab_root_module, SyntheticDataset};
 pub use sim::{EventCounts, Simulator};

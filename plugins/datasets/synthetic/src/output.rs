@@ -24,7 +24,6 @@ use eventlab_core::cache_key::{sha256_file, CacheKey};
 use eventlab_core::{EventChunk, EventSource, SensorSize, TimeUnit};
 use eventlab_events::{EventFileMeta, EventsError, StandardWriter};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Version of the simulation: bump it whenever a code change alters the generated events

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 pub const EMBEDDED_YAML: &str = include_str!("../synthetic.yaml");
 
 /// The DVS pixel model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SensorParams {
     /// Mean ON threshold, in log-intensity units.
@@ -36,7 +36,7 @@ pub struct SensorParams {
 }
 
 /// Scene illumination.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LightingParams {
     /// Irradiance on the surfaces (1 = daylight); intensity = illumination × albedo.
@@ -46,7 +46,7 @@ pub struct LightingParams {
 }
 
 /// How the vehicle drives the route.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MotionParams {
     /// Nominal speed, metres per second.
@@ -66,7 +66,7 @@ pub struct MotionParams {
 }
 
 /// What differs in the scene from one traverse to the next.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SceneChangeParams {
     /// Parked cars per kilometre of kerb (placed from the traverse's noise seed).
@@ -74,7 +74,7 @@ pub struct SceneChangeParams {
 }
 
 /// Everything that determines one traverse's events and track.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TraverseParams {
     /// One line on what this traverse stands for.
@@ -131,6 +131,14 @@ pub enum ParamsError {
         /// What is wrong.
         message: String,
     },
+    /// A configuration that is inconsistent as a whole.
+    #[error("{origin}: {message}")]
+    Invalid {
+        /// Where the text came from.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A value outside its valid range.
     #[error("traverse {name:?}: {field} = {value} is out of range ({expected})")]
     Range {
@@ -146,13 +154,13 @@ pub enum ParamsError {
 }
 
 /// The dataset-level facts and the presets, as written in the YAML.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SyntheticConfig {
     /// Dataset facts shown to users.
     pub dataset: DatasetInfo,
     /// Parameters every traverse starts from.
-    pub defaults: serde_json::Value,
+    pub defaults: TraverseParams,
     /// Per traverse: the parameters that differ from `defaults`.
     pub traverses: BTreeMap<String, serde_json::Value>,
     /// The traverse other traverses are matched against, by convention.
@@ -160,7 +168,7 @@ pub struct SyntheticConfig {
 }
 
 /// Dataset facts.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DatasetInfo {
     /// Dataset name.
@@ -183,11 +191,44 @@ impl SyntheticConfig {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
-        // Every traverse must resolve, so a bad entry is reported when the file is loaded.
-        for name in cfg.traverses.keys() {
-            cfg.resolve(name, origin)?;
-        }
+        cfg.check(origin)?;
         Ok(cfg)
+    }
+
+    /// Checks that every traverse resolves, so a bad entry is reported when the
+    /// configuration is loaded rather than when that traverse is first asked for.
+    pub fn check(&self, origin: &str) -> Result<(), ParamsError> {
+        if self.traverses.is_empty() {
+            return Err(ParamsError::Invalid {
+                origin: origin.to_string(),
+                message: "no traverses are defined".into(),
+            });
+        }
+        if !self.traverses.contains_key(&self.reference) {
+            return Err(ParamsError::Invalid {
+                origin: origin.to_string(),
+                message: format!(
+                    "reference {:?} is not one of the traverses ({})",
+                    self.reference,
+                    self.names().join(", ")
+                ),
+            });
+        }
+        for name in self.traverses.keys() {
+            let p = self.resolve(name, origin)?;
+            if (p.camera.width, p.camera.height)
+                != (self.defaults.camera.width, self.defaults.camera.height)
+            {
+                return Err(ParamsError::Invalid {
+                    origin: origin.to_string(),
+                    message: format!(
+                        "traverse {name:?} changes the sensor size to {}x{}; all traverses of a dataset share one sensor",
+                        p.camera.width, p.camera.height
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The traverse names, in order.
@@ -208,7 +249,11 @@ impl SyntheticConfig {
                 name: name.to_string(),
                 known: self.names().join(", "),
             })?;
-        let mut merged = self.defaults.clone();
+        let mut merged = serde_json::to_value(&self.defaults).map_err(|e| ParamsError::Schema {
+            origin: origin.to_string(),
+            name: name.to_string(),
+            message: e.to_string(),
+        })?;
         merge(&mut merged, over);
         let params: TraverseParams =
             serde_json::from_value(merged).map_err(|e| ParamsError::Schema {

@@ -1,0 +1,9 @@
+//! The dataset conformance suite, in-process through this crate's rlib.
+//! (`eventlab test-plugin synthetic` runs the same suite through the built cdylib.)
+
+#[test]
+fn conformance() {
+    eventlab_plugin_testkit::dataset::assert_conforms(
+        eventlab_dataset_synthetic::eventlab_root_module,
+    );
+}
