@@ -54,7 +54,9 @@ impl ChildOutcome {
                 };
                 format!("killed by signal {s}{hint}")
             }
-            ChildOutcome::TimedOut(d) => format!("timed out after {} s and was killed", d.as_secs()),
+            ChildOutcome::TimedOut(d) => {
+                format!("timed out after {} s and was killed", d.as_secs())
+            }
             ChildOutcome::Cancelled => "interrupted (the batch was stopped)".into(),
             ChildOutcome::SpawnFailed(e) => format!("could not start: {e}"),
         }
@@ -73,14 +75,27 @@ pub fn run_child(
     if let Some(dir) = log.parent() {
         std::fs::create_dir_all(dir).map_err(|e| BatchError::io("cannot create", dir, e))?;
     }
-    let mut file = std::fs::File::create(log).map_err(|e| BatchError::io("cannot create", log, e))?;
+    let mut file =
+        std::fs::File::create(log).map_err(|e| BatchError::io("cannot create", log, e))?;
     let started = eventlab_results::utc_rfc3339(std::time::SystemTime::now());
-    let line = std::iter::once(program.display().to_string()).chain(args.iter().cloned()).map(|a| crate::slurm::shell_quote(&a)).collect::<Vec<_>>().join(" ");
+    let line = std::iter::once(program.display().to_string())
+        .chain(args.iter().cloned())
+        .map(|a| crate::slurm::shell_quote(&a))
+        .collect::<Vec<_>>()
+        .join(" ");
     let _ = writeln!(file, "# eventlab batch: {line}\n# started {started}");
-    let out = file.try_clone().map_err(|e| BatchError::io("cannot open", log, e))?;
-    let err = file.try_clone().map_err(|e| BatchError::io("cannot open", log, e))?;
+    let out = file
+        .try_clone()
+        .map_err(|e| BatchError::io("cannot open", log, e))?;
+    let err = file
+        .try_clone()
+        .map_err(|e| BatchError::io("cannot open", log, e))?;
     let mut cmd = Command::new(program);
-    cmd.args(args).stdin(Stdio::null()).stdout(out).stderr(err).process_group(0);
+    cmd.args(args)
+        .stdin(Stdio::null())
+        .stdout(out)
+        .stderr(err)
+        .process_group(0);
     let parent = std::process::id() as libc::pid_t;
     // SAFETY: only async-signal-safe calls (prctl, getppid, _exit) between fork and exec.
     unsafe {
@@ -116,7 +131,9 @@ pub fn run_child(
             let why = if cancel() {
                 Some(ChildOutcome::Cancelled)
             } else {
-                timeout.filter(|t| start.elapsed() >= *t).map(ChildOutcome::TimedOut)
+                timeout
+                    .filter(|t| start.elapsed() >= *t)
+                    .map(ChildOutcome::TimedOut)
             };
             if let Some(why) = why {
                 kill_group(pgid, libc::SIGTERM);
@@ -140,7 +157,12 @@ pub fn run_child(
         },
         (None, None) => ChildOutcome::SpawnFailed("lost track of the child process".into()),
     };
-    let _ = writeln!(file, "# outcome after {:.1} s: {}", start.elapsed().as_secs_f64(), outcome.describe());
+    let _ = writeln!(
+        file,
+        "# outcome after {:.1} s: {}",
+        start.elapsed().as_secs_f64(),
+        outcome.describe()
+    );
     Ok(outcome)
 }
 

@@ -46,11 +46,18 @@ pub enum BatchError {
 impl BatchError {
     /// An I/O error on `path`.
     pub fn io(what: &'static str, path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self::Io { what, path: path.into(), source }
+        Self::Io {
+            what,
+            path: path.into(),
+            source,
+        }
     }
 
     /// A schema error in `path`.
     pub fn schema(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        Self::Schema { path: path.into(), message: message.into() }
+        Self::Schema {
+            path: path.into(),
+            message: message.into(),
+        }
     }
 }

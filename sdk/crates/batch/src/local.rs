@@ -43,12 +43,28 @@ pub fn run_local(batch: &Batch, opts: &LocalOptions) -> Result<BatchSummary, Bat
     let dir = batch.dir(&root);
     let _lock = lock(&dir)?;
     write_plan(batch, &root, &dir)?;
-    let (done, pending): (Vec<&PlannedRun>, Vec<&PlannedRun>) = batch.runs.iter().partition(|r| marker::completed(&root, &r.key).is_some());
-    let jobs = opts.jobs.or(batch.file.local.jobs).unwrap_or(1).max(1).min(pending.len().max(1));
-    let timeout = opts.timeout.or(batch.file.local.timeout_s.map(Duration::from_secs));
+    let (done, pending): (Vec<&PlannedRun>, Vec<&PlannedRun>) = batch
+        .runs
+        .iter()
+        .partition(|r| marker::completed(&root, &r.key).is_some());
+    let jobs = opts
+        .jobs
+        .or(batch.file.local.jobs)
+        .unwrap_or(1)
+        .max(1)
+        .min(pending.len().max(1));
+    let timeout = opts
+        .timeout
+        .or(batch.file.local.timeout_s.map(Duration::from_secs));
     let total = batch.runs.len();
     if opts.progress {
-        eprintln!("batch {}: {total} runs, {} already complete, {} to run with {jobs} job(s); logs in {}", batch.key, done.len(), pending.len(), dir.join("logs").display());
+        eprintln!(
+            "batch {}: {total} runs, {} already complete, {} to run with {jobs} job(s); logs in {}",
+            batch.key,
+            done.len(),
+            pending.len(),
+            dir.join("logs").display()
+        );
     }
     let next = AtomicUsize::new(0);
     let (tx, rx) = mpsc::channel::<(usize, Result<ChildOutcome, BatchError>, f64)>();
@@ -99,16 +115,29 @@ pub fn run_local(batch: &Batch, opts: &LocalOptions) -> Result<BatchSummary, Bat
                     "ok".to_string()
                 }
                 Ok(o) => {
-                    summary.failed.push(FailedRun { key: run.key.clone(), label: run.label(), reason: o.describe(), log: log.clone() });
+                    summary.failed.push(FailedRun {
+                        key: run.key.clone(),
+                        label: run.label(),
+                        reason: o.describe(),
+                        log: log.clone(),
+                    });
                     format!("FAILED ({}; log: {})", o.describe(), log.display())
                 }
                 Err(e) => {
-                    summary.failed.push(FailedRun { key: run.key.clone(), label: run.label(), reason: e.to_string(), log: log.clone() });
+                    summary.failed.push(FailedRun {
+                        key: run.key.clone(),
+                        label: run.label(),
+                        reason: e.to_string(),
+                        log: log.clone(),
+                    });
                     format!("FAILED ({e})")
                 }
             };
             if opts.progress {
-                eprintln!("[{finished}/{total}] {status} {} ({secs:.1} s)", run.label());
+                eprintln!(
+                    "[{finished}/{total}] {status} {} ({secs:.1} s)",
+                    run.label()
+                );
             }
         }
     });
@@ -137,7 +166,8 @@ fn execute_one(
     let log = layout::log_path(dir, &run.key);
     let outcome = run_child(eventlab, &run.argv(root), &log, timeout, cancel)?;
     if outcome.is_ok() {
-        let text = std::fs::read_to_string(&log).map_err(|e| BatchError::io("cannot read", &log, e))?;
+        let text =
+            std::fs::read_to_string(&log).map_err(|e| BatchError::io("cannot read", &log, e))?;
         let m = DoneMarker {
             run_key: run.key.clone(),
             exit_code: 0,
@@ -158,7 +188,12 @@ pub fn write_plan(batch: &Batch, root: &Path, dir: &Path) -> Result<(), BatchErr
         .map(|r| serde_json::json!({"key": r.key, "label": r.label(), "run": r, "argv": r.argv(root)}))
         .collect();
     let doc = serde_json::json!({"batch_key": batch.key, "batch_file": batch.path, "results_root": root, "runs": runs});
-    eventlab_core::atomic::write_bytes(&dir.join("plan.json"), serde_json::to_string_pretty(&doc).unwrap_or_default().as_bytes())?;
+    eventlab_core::atomic::write_bytes(
+        &dir.join("plan.json"),
+        serde_json::to_string_pretty(&doc)
+            .unwrap_or_default()
+            .as_bytes(),
+    )?;
     Ok(())
 }
 
@@ -166,8 +201,18 @@ pub fn write_plan(batch: &Batch, root: &Path, dir: &Path) -> Result<(), BatchErr
 fn run_report(eventlab: &Path, root: &Path, dir: &Path) -> String {
     let log = dir.join("report.log");
     let args = vec!["report".to_string(), root.display().to_string()];
-    match run_child(eventlab, &args, &log, Some(Duration::from_secs(3600)), &|| false) {
-        Ok(o) if o.is_ok() => format!("written under {} (log: {})", root.join("report").display(), log.display()),
+    match run_child(
+        eventlab,
+        &args,
+        &log,
+        Some(Duration::from_secs(3600)),
+        &|| false,
+    ) {
+        Ok(o) if o.is_ok() => format!(
+            "written under {} (log: {})",
+            root.join("report").display(),
+            log.display()
+        ),
         Ok(o) => format!("eventlab report {}; log: {}", o.describe(), log.display()),
         Err(e) => format!("eventlab report could not run: {e}"),
     }
@@ -179,7 +224,12 @@ fn lock(dir: &Path) -> Result<std::fs::File, BatchError> {
     use std::os::fd::AsRawFd;
     std::fs::create_dir_all(dir).map_err(|e| BatchError::io("cannot create", dir, e))?;
     let path = dir.join("lock");
-    let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(|e| BatchError::io("cannot open", &path, e))?;
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| BatchError::io("cannot open", &path, e))?;
     // SAFETY: flock on a descriptor we own.
     let rc = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
     if rc != 0 {

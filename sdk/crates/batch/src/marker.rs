@@ -53,7 +53,9 @@ pub fn write_marker(batch_dir: &Path, marker: &DoneMarker) -> Result<(), BatchEr
 pub fn remove_marker(batch_dir: &Path, run_key: &str) -> Result<(), BatchError> {
     let path = layout::marker_path(batch_dir, run_key);
     match std::fs::remove_file(&path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(BatchError::io("cannot remove", path, e)),
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(BatchError::io("cannot remove", path, e))
+        }
         _ => Ok(()),
     }
 }
@@ -67,11 +69,21 @@ pub fn records_in_output(text: &str) -> Vec<RecordRef> {
         if !line.starts_with('{') {
             continue;
         }
-        let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else { continue };
-        let Some(identity) = v.get("identity") else { continue };
-        let Ok(id) = serde_json::from_value::<eventlab_results::RunIdentity>(identity.clone()) else { continue };
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
+            continue;
+        };
+        let Some(identity) = v.get("identity") else {
+            continue;
+        };
+        let Ok(id) = serde_json::from_value::<eventlab_results::RunIdentity>(identity.clone())
+        else {
+            continue;
+        };
         if let Ok(dir) = eventlab_results::relative_run_dir(&id) {
-            out.push(RecordRef { dir, host_run_key: id.run_key });
+            out.push(RecordRef {
+                dir,
+                host_run_key: id.run_key,
+            });
         }
     }
     out
@@ -80,15 +92,24 @@ pub fn records_in_output(text: &str) -> Vec<RecordRef> {
 /// The marker of `run_key` under `results_root` if the run is complete (see the module
 /// documentation), with the batch folder holding it.
 pub fn completed(results_root: &Path, run_key: &str) -> Option<(PathBuf, DoneMarker)> {
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(layout::batches_dir(results_root)).ok()?.flatten().map(|e| e.path()).collect();
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(layout::batches_dir(results_root))
+        .ok()?
+        .flatten()
+        .map(|e| e.path())
+        .collect();
     dirs.sort();
     dirs.into_iter().find_map(|batch_dir| {
         let marker = read_marker(&batch_dir, run_key)?;
         let records = match &marker.records {
             Some(r) => r.clone(),
-            None => std::fs::read_to_string(layout::log_path(&batch_dir, run_key)).map(|t| records_in_output(&t)).unwrap_or_default(),
+            None => std::fs::read_to_string(layout::log_path(&batch_dir, run_key))
+                .map(|t| records_in_output(&t))
+                .unwrap_or_default(),
         };
-        records.iter().all(|r| record_present(results_root, r)).then_some((batch_dir, marker))
+        records
+            .iter()
+            .all(|r| record_present(results_root, r))
+            .then_some((batch_dir, marker))
     })
 }
 
@@ -99,6 +120,8 @@ fn read_marker(batch_dir: &Path, run_key: &str) -> Option<DoneMarker> {
 }
 
 fn record_present(results_root: &Path, r: &RecordRef) -> bool {
-    let path = results_root.join(&r.dir).join(eventlab_results::RECORD_FILE);
+    let path = results_root
+        .join(&r.dir)
+        .join(eventlab_results::RECORD_FILE);
     eventlab_results::RunRecord::read(&path).is_ok_and(|rec| rec.identity.run_key == r.host_run_key)
 }

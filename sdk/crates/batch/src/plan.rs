@@ -72,14 +72,31 @@ pub struct PlannedRun {
 impl PlannedRun {
     /// A one-line description: `sad[method=x] synthetic day->fast 33ms`.
     pub fn label(&self) -> String {
-        let variant = self.variant.as_ref().map(|v| format!("[{v}]")).unwrap_or_default();
-        format!("{}{variant} {} {}->{} {}", self.baseline, self.dataset, self.reference, self.query, self.sweep.label())
+        let variant = self
+            .variant
+            .as_ref()
+            .map(|v| format!("[{v}]"))
+            .unwrap_or_default();
+        format!(
+            "{}{variant} {} {}->{} {}",
+            self.baseline,
+            self.dataset,
+            self.reference,
+            self.query,
+            self.sweep.label()
+        )
     }
 
     /// The arguments after the `eventlab` binary: `run <baseline> <dataset> <ref> <query>
     /// [--config F] --set ... --results <root> --json`.
     pub fn argv(&self, results_root: &Path) -> Vec<String> {
-        let mut a = vec!["run".to_string(), self.baseline.clone(), self.dataset.clone(), self.reference.clone(), self.query.clone()];
+        let mut a = vec![
+            "run".to_string(),
+            self.baseline.clone(),
+            self.dataset.clone(),
+            self.reference.clone(),
+            self.query.clone(),
+        ];
         if let Some(c) = &self.config_file {
             a.push("--config".into());
             a.push(c.display().to_string());
@@ -113,24 +130,41 @@ pub struct Batch {
 impl Batch {
     /// Reads, validates and expands `path`.
     pub fn load(path: &Path) -> Result<Self, BatchError> {
-        let text = std::fs::read_to_string(path).map_err(|e| BatchError::io("cannot read", path, e))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| BatchError::io("cannot read", path, e))?;
         Self::from_text(path, &text)
     }
 
     /// Validates and expands `text` (read from `path`, which names errors and anchors
     /// `config_file`).
     pub fn from_text(path: &Path, text: &str) -> Result<Self, BatchError> {
-        let file: BatchFile = serde_saphyr::from_str(text).map_err(|e| BatchError::schema(path, e.to_string()))?;
+        let file: BatchFile =
+            serde_saphyr::from_str(text).map_err(|e| BatchError::schema(path, e.to_string()))?;
         crate::validate::validate(path, &file)?;
-        let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let base = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         let config_file = match &file.config_file {
             Some(c) => {
-                let p = if c.is_absolute() { c.clone() } else { base.join(c) };
-                let p = std::path::absolute(&p).map_err(|e| BatchError::io("cannot resolve", &p, e))?;
-                let bytes = std::fs::read(&p).map_err(|e| BatchError::schema(path, format!("config_file {}: {e}", p.display())))?;
-                let value: serde_json::Value = serde_saphyr::from_slice(&bytes)
-                    .map_err(|e| BatchError::schema(path, format!("config_file {}: {e}", p.display())))?;
-                Some(BaseConfig { path: p, sha256: sha256_hex(&bytes), value })
+                let p = if c.is_absolute() {
+                    c.clone()
+                } else {
+                    base.join(c)
+                };
+                let p =
+                    std::path::absolute(&p).map_err(|e| BatchError::io("cannot resolve", &p, e))?;
+                let bytes = std::fs::read(&p).map_err(|e| {
+                    BatchError::schema(path, format!("config_file {}: {e}", p.display()))
+                })?;
+                let value: serde_json::Value = serde_saphyr::from_slice(&bytes).map_err(|e| {
+                    BatchError::schema(path, format!("config_file {}: {e}", p.display()))
+                })?;
+                Some(BaseConfig {
+                    path: p,
+                    sha256: sha256_hex(&bytes),
+                    value,
+                })
             }
             None => None,
         };
@@ -147,14 +181,25 @@ impl Batch {
             }
         }
         let keys: Vec<&str> = runs.iter().map(|r| r.key.as_str()).collect();
-        let key = CacheKey::new("batch", RUN_KEY_VERSION).part("runs", &keys).short();
-        Ok(Self { path: path.to_path_buf(), file, runs, duplicates, key })
+        let key = CacheKey::new("batch", RUN_KEY_VERSION)
+            .part("runs", &keys)
+            .short();
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+            runs,
+            duplicates,
+            key,
+        })
     }
 
     /// The results root: `over` (the `--results` flag), else `results_path`, else `results`;
     /// made absolute so child processes and Slurm tasks agree on it.
     pub fn results_root(&self, over: Option<&Path>) -> PathBuf {
-        let p = over.map(Path::to_path_buf).or_else(|| self.file.results_path.clone()).unwrap_or_else(|| PathBuf::from("results"));
+        let p = over
+            .map(Path::to_path_buf)
+            .or_else(|| self.file.results_path.clone())
+            .unwrap_or_else(|| PathBuf::from("results"));
         std::path::absolute(&p).unwrap_or(p)
     }
 
@@ -175,23 +220,37 @@ struct BaseConfig {
     value: serde_json::Value,
 }
 
-fn expand_experiment(path: &Path, index: usize, exp: &Experiment, base: Option<&BaseConfig>) -> Result<Vec<PlannedRun>, BatchError> {
+fn expand_experiment(
+    path: &Path,
+    index: usize,
+    exp: &Experiment,
+    base: Option<&BaseConfig>,
+) -> Result<Vec<PlannedRun>, BatchError> {
     let at = |key: &str| format!("batch_experiments[{index}].{key}");
     let cfg = &exp.config;
     let from_base = |key: &str| base.and_then(|b| b.value.get(key).cloned());
     let accumulator = match cfg.frame_accumulator {
         Some(a) => Some(a),
         None => match from_base("frame_accumulator") {
-            Some(v) => Some(serde_json::from_value::<Accumulator>(v).map_err(|e| BatchError::schema(path, format!("config_file frame_accumulator: {e}")))?),
+            Some(v) => Some(serde_json::from_value::<Accumulator>(v).map_err(|e| {
+                BatchError::schema(path, format!("config_file frame_accumulator: {e}"))
+            })?),
             None => None,
         },
     };
     let windows = cfg.timewindows.as_ref().and_then(|w| w.list.clone());
-    let events = cfg.num_events.clone().or_else(|| cfg.timewindows.as_ref().and_then(|w| w.num_events.clone()));
+    let events = cfg
+        .num_events
+        .clone()
+        .or_else(|| cfg.timewindows.as_ref().and_then(|w| w.num_events.clone()));
     let sweeps: Vec<Sweep> = if accumulator == Some(Accumulator::Eventcount) {
         let n = match events {
             Some(n) => n,
-            None => from_base("num_events").map(serde_json::from_value::<Vec<u64>>).transpose().map_err(|e| BatchError::schema(path, format!("config_file num_events: {e}")))?.unwrap_or_default(),
+            None => from_base("num_events")
+                .map(serde_json::from_value::<Vec<u64>>)
+                .transpose()
+                .map_err(|e| BatchError::schema(path, format!("config_file num_events: {e}")))?
+                .unwrap_or_default(),
         };
         if n.is_empty() {
             return Err(BatchError::schema(path, format!("{}: frame_accumulator is eventcount but no num_events are given (one run per entry)", at("config"))));
@@ -200,24 +259,53 @@ fn expand_experiment(path: &Path, index: usize, exp: &Experiment, base: Option<&
     } else {
         let w = match windows {
             Some(w) => w,
-            None => from_base("timewindows").map(serde_json::from_value::<Vec<f64>>).transpose().map_err(|e| BatchError::schema(path, format!("config_file timewindows: {e}")))?.unwrap_or_default(),
+            None => from_base("timewindows")
+                .map(serde_json::from_value::<Vec<f64>>)
+                .transpose()
+                .map_err(|e| BatchError::schema(path, format!("config_file timewindows: {e}")))?
+                .unwrap_or_default(),
         };
         if w.is_empty() {
-            return Err(BatchError::schema(path, format!("{}: no timewindows given (milliseconds, one run per entry)", at("config"))));
+            return Err(BatchError::schema(
+                path,
+                format!(
+                    "{}: no timewindows given (milliseconds, one run per entry)",
+                    at("config")
+                ),
+            ));
         }
         w.into_iter().map(Sweep::WindowMs).collect()
     };
     // The config without the sweep: the sweep becomes one value per run.
-    let fixed = ExperimentConfig { timewindows: None, num_events: None, frame_accumulator: accumulator, ..cfg.clone() };
+    let fixed = ExperimentConfig {
+        timewindows: None,
+        num_events: None,
+        frame_accumulator: accumulator,
+        ..cfg.clone()
+    };
     let fixed_json = serde_json::to_value(&fixed).unwrap_or_default();
     let mut runs = Vec::new();
     for query in &exp.queries {
         for baseline in &exp.baselines {
-            let params = exp.baseline_config.0.get(baseline).cloned().unwrap_or_default();
+            let params = exp
+                .baseline_config
+                .0
+                .get(baseline)
+                .cloned()
+                .unwrap_or_default();
             let variants = expand_variants(&params);
             for variant in &variants {
                 for sweep in &sweeps {
-                    runs.push(make_run(index, exp, query, baseline, variant, *sweep, &fixed_json, base));
+                    runs.push(make_run(
+                        index,
+                        exp,
+                        query,
+                        baseline,
+                        variant,
+                        *sweep,
+                        &fixed_json,
+                        base,
+                    ));
                 }
             }
         }
@@ -253,11 +341,17 @@ fn make_run(
         }
     }
     match sweep {
-        Sweep::WindowMs(ms) => sets.push(format!("timewindows=[{}]", crate::yaml_flow::to_flow(&serde_json::json!(ms)))),
+        Sweep::WindowMs(ms) => sets.push(format!(
+            "timewindows=[{}]",
+            crate::yaml_flow::to_flow(&serde_json::json!(ms))
+        )),
         Sweep::Events(n) => sets.push(format!("num_events=[{n}]")),
     }
     if !variant.params.is_empty() {
-        sets.push(format!("baselines.{baseline}={}", crate::yaml_flow::to_flow(&serde_json::Value::Object(variant.params.clone()))));
+        sets.push(format!(
+            "baselines.{baseline}={}",
+            crate::yaml_flow::to_flow(&serde_json::Value::Object(variant.params.clone()))
+        ));
     }
     PlannedRun {
         key,

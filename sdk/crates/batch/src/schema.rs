@@ -155,7 +155,10 @@ impl<'de> Deserialize<'de> for Windows {
                 while let Some(v) = seq.next_element::<f64>()? {
                     list.push(v);
                 }
-                Ok(Windows { list: Some(list), ..Default::default() })
+                Ok(Windows {
+                    list: Some(list),
+                    ..Default::default()
+                })
             }
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Windows, A::Error> {
                 let mut w = Windows::default();
@@ -167,7 +170,9 @@ impl<'de> Deserialize<'de> for Windows {
                             map.next_value::<de::IgnoredAny>()?;
                             w.gps_tolerance = true;
                         }
-                        other => return Err(de::Error::unknown_field(other, &["list", "num_events"])),
+                        other => {
+                            return Err(de::Error::unknown_field(other, &["list", "num_events"]))
+                        }
                     }
                 }
                 Ok(w)
@@ -186,7 +191,11 @@ impl<'de> Deserialize<'de> for BaselineConfigs {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         type Params = Option<serde_json::Map<String, serde_json::Value>>;
         struct V;
-        fn insert<E: de::Error>(out: &mut BaselineConfigs, name: String, params: Params) -> Result<(), E> {
+        fn insert<E: de::Error>(
+            out: &mut BaselineConfigs,
+            name: String,
+            params: Params,
+        ) -> Result<(), E> {
             if out.0.contains_key(&name) {
                 return Err(E::custom(format!("baseline {name:?} is configured twice")));
             }

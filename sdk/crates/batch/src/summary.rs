@@ -68,10 +68,20 @@ impl fmt::Display for BatchSummary {
             self.elapsed_s
         )?;
         if let Some(s) = self.interrupted_by {
-            writeln!(f, "interrupted by signal {s}; run the same command again to resume")?;
+            writeln!(
+                f,
+                "interrupted by signal {s}; run the same command again to resume"
+            )?;
         }
         for r in &self.failed {
-            writeln!(f, "  FAILED {} ({}): {}\n    log: {}", r.label, r.key, r.reason, r.log.display())?;
+            writeln!(
+                f,
+                "  FAILED {} ({}): {}\n    log: {}",
+                r.label,
+                r.key,
+                r.reason,
+                r.log.display()
+            )?;
         }
         if let Some(r) = &self.report {
             writeln!(f, "report: {r}")?;

@@ -20,7 +20,9 @@ pub fn expand_variants(params: &serde_json::Map<String, serde_json::Value>) -> V
     for (key, value) in params {
         match value {
             // `[[...]]`: one literal list, not a sweep.
-            serde_json::Value::Array(choices) if matches!(choices.as_slice(), [serde_json::Value::Array(_)]) => {
+            serde_json::Value::Array(choices)
+                if matches!(choices.as_slice(), [serde_json::Value::Array(_)]) =>
+            {
                 for (_, partial) in &mut out {
                     partial.insert(key.clone(), choices[0].clone());
                 }
@@ -46,7 +48,14 @@ pub fn expand_variants(params: &serde_json::Map<String, serde_json::Value>) -> V
         }
     }
     out.into_iter()
-        .map(|(labels, params)| Variant { label: if labels.is_empty() { None } else { Some(labels.join(",")) }, params })
+        .map(|(labels, params)| Variant {
+            label: if labels.is_empty() {
+                None
+            } else {
+                Some(labels.join(","))
+            },
+            params,
+        })
         .collect()
 }
 
@@ -68,10 +77,15 @@ mod tests {
 
     #[test]
     fn lists_expand_into_a_product() {
-        let v = expand_variants(&map(json!({"method": ["cosplace", "mixvpr"], "k": [1, 2, 3], "fixed": 7})));
+        let v = expand_variants(&map(
+            json!({"method": ["cosplace", "mixvpr"], "k": [1, 2, 3], "fixed": 7}),
+        ));
         assert_eq!(v.len(), 6);
         assert_eq!(v[0].label.as_deref(), Some("k=1,method=cosplace"));
-        assert_eq!(v[0].params, map(json!({"method": "cosplace", "k": 1, "fixed": 7})));
+        assert_eq!(
+            v[0].params,
+            map(json!({"method": "cosplace", "k": 1, "fixed": 7}))
+        );
         assert_eq!(v[5].label.as_deref(), Some("k=3,method=mixvpr"));
         let labels: std::collections::HashSet<_> = v.iter().map(|x| x.label.clone()).collect();
         assert_eq!(labels.len(), 6);
@@ -83,7 +97,13 @@ mod tests {
         assert_eq!(v.len(), 1);
         assert_eq!(v[0].params["weights"], json!([0.5, 0.5]));
         let v = expand_variants(&map(json!({"a": 1})));
-        assert_eq!(v, vec![Variant { label: None, params: map(json!({"a": 1})) }]);
+        assert_eq!(
+            v,
+            vec![Variant {
+                label: None,
+                params: map(json!({"a": 1}))
+            }]
+        );
         assert_eq!(expand_variants(&serde_json::Map::new()).len(), 1);
         assert!(expand_variants(&map(json!({"a": []}))).is_empty());
     }

@@ -6,9 +6,14 @@
 /// Writes `v` as YAML flow text that parses back to the same value.
 pub fn to_flow(v: &serde_json::Value) -> String {
     match v {
-        serde_json::Value::Array(a) => format!("[{}]", a.iter().map(to_flow).collect::<Vec<_>>().join(", ")),
+        serde_json::Value::Array(a) => {
+            format!("[{}]", a.iter().map(to_flow).collect::<Vec<_>>().join(", "))
+        }
         serde_json::Value::Object(m) => {
-            let parts: Vec<String> = m.iter().map(|(k, v)| format!("{}: {}", serde_json::Value::String(k.clone()), to_flow(v))).collect();
+            let parts: Vec<String> = m
+                .iter()
+                .map(|(k, v)| format!("{}: {}", serde_json::Value::String(k.clone()), to_flow(v)))
+                .collect();
             format!("{{{}}}", parts.join(", "))
         }
         other => other.to_string(),
@@ -22,7 +27,12 @@ mod tests {
 
     #[test]
     fn round_trips_through_yaml() {
-        for v in [json!([33.0, 66.5]), json!({"method": "yes", "k": [1, 2], "n": null, "o": {"x": "1.0"}}), json!("a \"q\""), json!(true)] {
+        for v in [
+            json!([33.0, 66.5]),
+            json!({"method": "yes", "k": [1, 2], "n": null, "o": {"x": "1.0"}}),
+            json!("a \"q\""),
+            json!(true),
+        ] {
             let text = to_flow(&v);
             let back: serde_json::Value = serde_saphyr::from_str(&text).unwrap();
             assert_eq!(back, v, "{text}");

@@ -36,15 +36,43 @@ fn the_papers_batch_file_expands() {
     // 3 baselines x 4 windows + (3 vprmethods variants + ensemble) x 4 windows.
     assert_eq!(b.runs.len(), 12 + 16);
     assert_eq!(b.duplicates, 0);
-    let vpr: Vec<_> = b.runs.iter().filter(|r| r.baseline == "vprmethods").collect();
+    let vpr: Vec<_> = b
+        .runs
+        .iter()
+        .filter(|r| r.baseline == "vprmethods")
+        .collect();
     assert_eq!(vpr.len(), 12);
-    let variants: std::collections::BTreeSet<_> = vpr.iter().map(|r| r.variant.clone().unwrap()).collect();
-    assert_eq!(variants.into_iter().collect::<Vec<_>>(), ["method=cosplace", "method=eigenplaces", "method=mixvpr"]);
-    let r = vpr.iter().find(|r| r.variant.as_deref() == Some("method=mixvpr") && r.sweep == Sweep::WindowMs(120.0)).unwrap();
+    let variants: std::collections::BTreeSet<_> =
+        vpr.iter().map(|r| r.variant.clone().unwrap()).collect();
+    assert_eq!(
+        variants.into_iter().collect::<Vec<_>>(),
+        ["method=cosplace", "method=eigenplaces", "method=mixvpr"]
+    );
+    let r = vpr
+        .iter()
+        .find(|r| {
+            r.variant.as_deref() == Some("method=mixvpr") && r.sweep == Sweep::WindowMs(120.0)
+        })
+        .unwrap();
     let argv = r.argv(Path::new("/res"));
-    assert_eq!(&argv[..5], ["run", "vprmethods", "brisbane_event", "sunset2", "sunrise"]);
-    let sets: Vec<&str> = argv.windows(2).filter(|w| w[0] == "--set").map(|w| w[1].as_str()).collect();
-    assert_eq!(sets, ["frame_accumulator=\"polarity\"", "frame_generator=\"frames\"", "timewindows=[120.0]", "baselines.vprmethods={\"method\": \"mixvpr\"}"]);
+    assert_eq!(
+        &argv[..5],
+        ["run", "vprmethods", "brisbane_event", "sunset2", "sunrise"]
+    );
+    let sets: Vec<&str> = argv
+        .windows(2)
+        .filter(|w| w[0] == "--set")
+        .map(|w| w[1].as_str())
+        .collect();
+    assert_eq!(
+        sets,
+        [
+            "frame_accumulator=\"polarity\"",
+            "frame_generator=\"frames\"",
+            "timewindows=[120.0]",
+            "baselines.vprmethods={\"method\": \"mixvpr\"}"
+        ]
+    );
     assert_eq!(&argv[argv.len() - 3..], ["--results", "/res", "--json"]);
     // Every key distinct.
     let keys: std::collections::HashSet<_> = b.runs.iter().map(|r| &r.key).collect();
@@ -75,13 +103,22 @@ fn keys_are_stable_and_sensitive() {
     // Key order, formatting, other windows and experiment order do not change a run's key.
     let reordered = "batch_experiments:\n  - dataset: synthetic\n    baselines: [sad]\n    reference: day\n    config: {seed: 1, timewindows: [66]}\n    baseline_config:\n      sad: {b: 2, a: 1}\n    queries: [slow]\n";
     let b2 = load(reordered).unwrap();
-    let r66_slow = b1.runs.iter().find(|r| r.query == "slow" && r.sweep == Sweep::WindowMs(66.0)).unwrap();
+    let r66_slow = b1
+        .runs
+        .iter()
+        .find(|r| r.query == "slow" && r.sweep == Sweep::WindowMs(66.0))
+        .unwrap();
     assert_eq!(b2.runs.len(), 1);
     assert_eq!(b2.runs[0].key, r66_slow.key);
     // Pinned: the recipe must not drift silently (bump RUN_KEY_VERSION when it changes).
     assert_eq!(b1.runs[0].key, load(base).unwrap().runs[0].key);
     // Any defining field changes the key.
-    for changed in [base.replace("seed: 1", "seed: 2"), base.replace("a: 1", "a: 3"), base.replace("reference: day", "reference: day2"), base.replace("[33, 66]", "[34, 66]")] {
+    for changed in [
+        base.replace("seed: 1", "seed: 2"),
+        base.replace("a: 1", "a: 3"),
+        base.replace("reference: day", "reference: day2"),
+        base.replace("[33, 66]", "[34, 66]"),
+    ] {
         let c = load(&changed).unwrap();
         assert_ne!(c.runs[0].key, b1.runs[0].key, "{changed}");
     }
@@ -123,7 +160,10 @@ fn base_config_file_supplies_windows_and_enters_the_key() {
     assert_eq!(Path::new(&argv[6]), cfg);
     std::fs::write(&cfg, "timewindows: [25, 50]\nseed: 4\n").unwrap();
     let b2 = Batch::load(&batch).unwrap();
-    assert_ne!(b.runs[0].key, b2.runs[0].key, "editing the base config changes the runs");
+    assert_ne!(
+        b.runs[0].key, b2.runs[0].key,
+        "editing the base config changes the runs"
+    );
 }
 
 #[test]
