@@ -22,4 +22,5 @@ multiplier_factor: null
 # Descriptor distance: l1 (upstream), l2 or cosine.
 metric: l1
 # Seed of the pixel sampler (upstream is unseeded); recorded with the results.
-seed: 42
+# null = the run's seed (eventlab's --seed; 42 when the algorithm runs as a library).
+seed: null

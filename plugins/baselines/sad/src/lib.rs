@@ -8,6 +8,7 @@
 //! `resolution` ([`downsample`]) → per-patch z-score ([`normalise`]) → mean absolute
 //! difference between every reference and query image → optional diagonal sequence filter
 //! (eventlab-matching). Frames are read one at a time; only the small images are kept.
+//! [`plugin`] is the eventlab plugin glue.
 
 #![deny(missing_docs)]
 
@@ -16,7 +17,9 @@ pub mod error;
 pub mod normalise;
 pub mod params;
 pub mod pipeline;
+pub mod plugin;
 
 pub use error::SadError;
 pub use params::{Normalisation, SadParams, DEFAULT_YAML};
 pub use pipeline::run;
+pub use plugin::SadBaseline;

@@ -1,7 +1,7 @@
 //! The SAD baseline's parameters, with defaults in `sad.yaml` (embedded).
 
 use eventlab_matching::{DistanceMetric, SequenceVariant};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::SadError;
 
@@ -9,7 +9,7 @@ use crate::error::SadError;
 pub const DEFAULT_YAML: &str = include_str!("../sad.yaml");
 
 /// How each downsampled image is normalised before comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Normalisation {
     /// Raw area-averaged counts.
@@ -21,7 +21,7 @@ pub enum Normalisation {
 }
 
 /// Parameters of the SAD baseline (see `sad.yaml` for each key's meaning).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SadParams {
     /// Output width and height.

@@ -10,7 +10,7 @@
 //!
 //! Modules: [`params`] (YAML defaults), [`saliency`] (pixel selection), [`descriptors`]
 //! (frames → activity and sparse vectors), [`event_count`] (the constant-event-count
-//! variant), [`pipeline`] (the run).
+//! variant), [`pipeline`] (the run), [`plugin`] (the eventlab plugin glue).
 
 #![deny(missing_docs)]
 
@@ -19,9 +19,11 @@ pub mod error;
 pub mod event_count;
 pub mod params;
 pub mod pipeline;
+pub mod plugin;
 pub mod saliency;
 
 pub use error::SparseEventError;
-pub use params::{SparseEventParams, DEFAULT_YAML};
+pub use params::{SparseEventParams, DEFAULT_SEED, DEFAULT_YAML};
 pub use pipeline::{run, run_event_count, SparseEventOutput, StageTimings};
+pub use plugin::SparseEventBaseline;
 pub use saliency::Pixel;

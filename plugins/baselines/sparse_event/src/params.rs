@@ -8,15 +8,18 @@
 //! are event frames.
 
 use eventlab_matching::{DistanceMetric, SequenceVariant};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::SparseEventError;
 
 /// The defaults, as shipped.
 pub const DEFAULT_YAML: &str = include_str!("../sparse_event.yaml");
 
+/// The seed used when neither the parameters nor a host give one.
+pub const DEFAULT_SEED: u64 = 42;
+
 /// One sequence length or several (upstream's `-s` takes a list).
-#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum SequenceLengths {
     /// A single length.
@@ -36,7 +39,7 @@ impl SequenceLengths {
 }
 
 /// Parameters of Sparse-Event-VPR (see `sparse_event.yaml` for each key's meaning).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SparseEventParams {
     /// Sequence length(s); 1 disables the sequence matcher for that entry.
@@ -59,8 +62,9 @@ pub struct SparseEventParams {
     pub multiplier_factor: Option<u32>,
     /// `l1`, `l2` or `cosine`.
     pub metric: String,
-    /// Seed of the pixel sampler.
-    pub seed: u64,
+    /// Seed of the pixel sampler; `None` (YAML `null`) uses the run's seed from the host, or
+    /// [`DEFAULT_SEED`] when the algorithm is called as a library.
+    pub seed: Option<u64>,
 }
 
 impl Default for SparseEventParams {
@@ -78,6 +82,11 @@ impl SparseEventParams {
             serde_saphyr::from_str(text).map_err(|e| SparseEventError::Params(e.to_string()))?;
         p.validate()?;
         Ok(p)
+    }
+
+    /// The seed the pixels are drawn with.
+    pub fn effective_seed(&self) -> u64 {
+        self.seed.unwrap_or(DEFAULT_SEED)
     }
 
     /// The sequence variant, parsed.
@@ -146,6 +155,7 @@ mod tests {
             (10, 7.0, 100)
         );
         assert_eq!(p.multiplier_factor, None);
+        assert_eq!((p.seed, p.effective_seed()), (None, DEFAULT_SEED));
         assert_eq!(p.variant().unwrap(), SequenceVariant::Valid);
         assert_eq!(p.distance_metric().unwrap(), DistanceMetric::L1);
     }

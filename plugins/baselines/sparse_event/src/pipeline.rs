@@ -69,7 +69,7 @@ pub fn choose_pixels(
         count: params.num_target_pixels,
         radius: params.local_suppression_radius,
         max_consecutive_rejections: params.max_consecutive_rejections,
-        seed: params.seed,
+        seed: params.effective_seed(),
     };
     let pixels = select_pixels(
         activity.width,
@@ -102,7 +102,7 @@ pub fn run(
     Ok(SparseEventOutput {
         matrices,
         pixels,
-        seed: params.seed,
+        seed: params.effective_seed(),
         event_count_places: None,
         timings,
     })
@@ -164,7 +164,7 @@ pub fn run_event_count<R: EventSource, Q: EventSource>(
     Ok(SparseEventOutput {
         matrices,
         pixels,
-        seed: params.seed,
+        seed: params.effective_seed(),
         event_count_places: Some((r.places, q.places)),
         timings,
     })

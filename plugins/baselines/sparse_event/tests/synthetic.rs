@@ -145,7 +145,7 @@ fn same_seed_same_bits_other_seed_other_pixels() {
     let c = run(
         &mut r.clone(),
         &mut q.clone(),
-        &SparseEventParams { seed: 7, ..p },
+        &SparseEventParams { seed: Some(7), ..p },
     )
     .unwrap();
     assert_ne!(a.pixels, c.pixels);

@@ -1,0 +1,184 @@
+//! The plugin glue end to end, in-process: synthetic events → frames files (built with
+//! eventlab-frames as the host does) → `Baseline::run` → matrices with sidecars and the run
+//! record in the output folder → `parse_results`.
+
+use std::path::Path;
+
+use eventlab_baseline_sparse_event::{SparseEventBaseline, SparseEventParams};
+use eventlab_core::{EventChunk, MatrixKind, MemorySource, ScoreMatrix, SensorSize, TimeUnit};
+use eventlab_frames::{build_frames_file, FrameParams};
+use eventlab_plugin_api::types::{MethodOutput, RunContext, TimeUnitName, TraverseInput};
+use eventlab_plugin_api::{Baseline, ErrorCode};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const SENSOR: SensorSize = SensorSize::new(64, 48);
+const WINDOW_US: i64 = 100_000;
+
+/// Events of a traverse that visits `rates.len()` places, one per 100 ms window.
+fn events(rates: &[Vec<f32>], rng: &mut ChaCha8Rng) -> EventChunk {
+    let mut ev = EventChunk::default();
+    for (i, r) in rates.iter().enumerate() {
+        let mut window: Vec<(i64, u16, u16, u8)> = Vec::new();
+        for (k, &rate) in r.iter().enumerate() {
+            let n = (rate + rng.gen_range(-1.0f32..1.0)).round().max(0.0) as usize;
+            for _ in 0..n {
+                let t = i as i64 * WINDOW_US + rng.gen_range(0..WINDOW_US);
+                window.push((t, (k % 64) as u16, (k / 64) as u16, rng.gen_range(0..2)));
+            }
+        }
+        if i == 0 {
+            window.push((0, 0, 0, 1));
+        }
+        window.sort_unstable();
+        for (t, x, y, p) in window {
+            ev.push(t, x, y, p);
+        }
+    }
+    ev
+}
+
+fn frames_file(ev: &EventChunk, dest: &Path) {
+    build_frames_file(
+        &mut || Ok(MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR))),
+        &FrameParams::time_window(100.0),
+        "test-source",
+        "test-key",
+        dest,
+    )
+    .unwrap();
+}
+
+fn context(dir: &Path, seed: u64) -> RunContext {
+    let traverse = |name: &str| TraverseInput {
+        sequence: name.into(),
+        events_path: dir.join(format!("{name}_events.h5")),
+        frames_path: dir.join(format!("{name}_frames.h5")),
+        time_unit: TimeUnitName::Us,
+        sensor: [SENSOR.width, SENSOR.height],
+    };
+    let output_dir = dir.join(format!("out{seed}"));
+    std::fs::create_dir_all(&output_dir).unwrap();
+    RunContext {
+        run_key: "test".into(),
+        dataset: "synthetic".into(),
+        reference: traverse("ref"),
+        query: traverse("qry"),
+        frame_params: serde_json::to_value(FrameParams::time_window(100.0)).unwrap(),
+        work_dir: dir.join("work"),
+        output_dir,
+        cache_dir: dir.join("cache"),
+        seed,
+        threads: 1,
+        extra: Default::default(),
+    }
+}
+
+fn params() -> SparseEventParams {
+    let yaml = eventlab_baseline_sparse_event::DEFAULT_YAML
+        .replace("num_target_pixels: 150", "num_target_pixels: 20")
+        .replace("sequence_length: 10", "sequence_length: 3");
+    SparseEventParams::from_yaml(&yaml).unwrap()
+}
+
+#[test]
+fn run_writes_matrices_sidecars_and_the_run_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let rates: Vec<Vec<f32>> = (0..25)
+        .map(|_| {
+            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
+            (0..SENSOR.pixels())
+                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
+                .collect()
+        })
+        .collect();
+    frames_file(&events(&rates, &mut rng), &dir.path().join("ref_frames.h5"));
+    frames_file(&events(&rates, &mut rng), &dir.path().join("qry_frames.h5"));
+
+    let ctx = context(dir.path(), 5);
+    let mut b = SparseEventBaseline::new(params()).unwrap();
+    b.format_data(&ctx).unwrap();
+    b.run(&ctx).unwrap();
+    let MethodOutput::Matrices { matrices } = b.parse_results(&ctx).unwrap() else {
+        panic!("expected matrices");
+    };
+    assert_eq!(
+        matrices.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(),
+        ["subset", "subset_seq"]
+    );
+    assert_eq!(
+        matrices.iter().map(|m| m.primary).collect::<Vec<_>>(),
+        [false, true]
+    );
+    let raw = ScoreMatrix::read(&matrices[0].path).unwrap();
+    let seq = ScoreMatrix::read(&matrices[1].path).unwrap();
+    assert_eq!(raw.kind, MatrixKind::Distance);
+    assert_eq!((seq.n_ref, seq.n_query), (raw.n_ref - 2, raw.n_query - 2));
+    assert_eq!(seq.ref_place_ids[0], raw.ref_place_ids[1]);
+    // Most queries find their own place (frame i of both traverses is place i).
+    let hits = (0..seq.n_query)
+        .filter(|&j| {
+            let best =
+                (0..seq.n_ref).fold(0, |b, i| if seq.get(i, j) < seq.get(b, j) { i } else { b });
+            seq.ref_place_ids[best] == seq.query_place_ids[j]
+        })
+        .count();
+    assert!(hits * 10 >= seq.n_query * 8, "{hits} of {}", seq.n_query);
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ctx.output_dir.join("sparse_event_run.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(record["seed"], 5, "seed: null takes the run's seed");
+    assert_eq!(record["pixels"].as_array().unwrap().len(), 20);
+    b.cleanup(&ctx).unwrap();
+    b.cleanup(&ctx).unwrap();
+
+    // Same seed, same bits; the explicit seed in the parameters wins over the run's.
+    let ctx2 = context(dir.path(), 6);
+    let mut fixed = params();
+    fixed.seed = Some(5);
+    let mut b2 = SparseEventBaseline::new(fixed).unwrap();
+    b2.run(&ctx2).unwrap();
+    for name in ["subset.npy", "subset_seq.npy"] {
+        assert_eq!(
+            std::fs::read(ctx.output_dir.join(name)).unwrap(),
+            std::fs::read(ctx2.output_dir.join(name)).unwrap()
+        );
+    }
+}
+
+#[test]
+fn missing_frames_and_unsupported_options_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let ctx = context(dir.path(), 1);
+    let mut b = SparseEventBaseline::new(params()).unwrap();
+    let e = b.run(&ctx).unwrap_err();
+    assert_eq!(e.code, ErrorCode::MISSING_INPUT);
+    assert!(e.message().contains("ref_frames.h5"), "{e}");
+    assert!(b
+        .parse_results(&ctx)
+        .unwrap_err()
+        .message()
+        .contains("subset.npy"));
+    let mut mf = params();
+    mf.multiplier_factor = Some(3);
+    let e = SparseEventBaseline::new(mf).err().unwrap();
+    assert_eq!(e.code, ErrorCode::UNSUPPORTED);
+}
+
+#[test]
+fn root_module_reports_name_and_defaults() {
+    let m = eventlab_baseline_sparse_event::plugin::eventlab_root_module();
+    let info = (m.info())();
+    assert_eq!(info.name.as_str(), "sparse_event");
+    assert_eq!(
+        (m.default_params())().as_str(),
+        eventlab_baseline_sparse_event::DEFAULT_YAML
+    );
+    let schema: serde_json::Value = serde_json::from_str((m.params_schema())().as_str()).unwrap();
+    assert!(
+        schema["properties"]["num_target_pixels"].is_object(),
+        "{schema}"
+    );
+}
