@@ -4,6 +4,7 @@ mod support;
 
 mod cache;
 mod determinism;
+mod plugin;
 mod recall;
 mod training;
 mod upstream_weights;
