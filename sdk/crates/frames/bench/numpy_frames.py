@@ -96,6 +96,7 @@ def main():
         except Exception as e:  # tonic pulls many optional packages
             print(json.dumps({"tool": "tonic", "skipped": f"not importable: {e}"}))
             return 0
+    cpu0 = time.process_time()
     t_read = time.perf_counter()
     t, x, y, p = read_columns(h5py, a.file)
     read_s = time.perf_counter() - t_read
@@ -119,6 +120,7 @@ def main():
         frame_s = time.perf_counter() - t0
         out = {"tool": "tonic", "read_s": read_s + prep_s, "frame_s": frame_s,
                "total_s": read_s + prep_s + frame_s, "frames": int(frames.shape[0])}
+    out["cpu_s"] = time.process_time() - cpu0  # includes the checksum (numpy)
     out["peak_rss_mb"] = peak_rss_mb()
     print(json.dumps(out))
     return 0

@@ -262,12 +262,10 @@ impl FrameBuilder {
                 chunk.p[i]
             )));
         }
-        let mut prev = self.last_t.unwrap_or(i64::MIN);
-        let sorted = chunk.t.iter().fold(true, |ok, &t| {
-            let r = ok & (t >= prev);
-            prev = t;
-            r
-        });
+        // Branch-free over pairs so the compiler vectorises it; the slow search for the
+        // offending event runs only on failure.
+        let joins_previous = self.last_t.is_none_or(|prev| chunk.t[0] >= prev);
+        let sorted = joins_previous && chunk.t.windows(2).fold(true, |ok, w| ok & (w[0] <= w[1]));
         if !sorted {
             let mut prev = self.last_t.unwrap_or(i64::MIN);
             let i = chunk

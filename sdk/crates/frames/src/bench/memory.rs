@@ -1,4 +1,4 @@
-//! Peak resident memory of this process, per measured step.
+//! Peak resident memory and CPU time of this process, per measured step.
 //!
 //! Linux keeps the high-water mark in `/proc/self/status` (`VmHWM`); writing `5` to
 //! `/proc/self/clear_refs` resets it to the current RSS, so each step of a benchmark gets
@@ -15,4 +15,15 @@ pub fn peak_rss_mib() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// CPU time (user + system, all threads) this process has used, in seconds, from
+/// `/proc/self/stat` (USER_HZ = 100 ticks per second on Linux). `None` elsewhere.
+pub fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after_name = &stat[stat.rfind(')')? + 1..];
+    let fields: Vec<&str> = after_name.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
 }

@@ -86,6 +86,8 @@ pub struct BenchRow {
     pub tool: String,
     /// Wall time, seconds (`None`: skipped).
     pub seconds: Option<f64>,
+    /// CPU time of the same run, all threads, seconds (Linux).
+    pub cpu_s: Option<f64>,
     /// Peak resident memory during the step, MiB.
     pub peak_rss_mib: Option<f64>,
     /// Frames produced.
@@ -109,6 +111,8 @@ pub struct BenchReport {
     pub threads: usize,
     /// Runs per step (the fastest is reported).
     pub repeats: usize,
+    /// `/proc/loadavg` when the benchmark started (other load makes wall times noisy).
+    pub load_average: String,
 }
 
 /// Counts frames; touches each so no work can be skipped.
@@ -153,26 +157,53 @@ fn open(path: &Path) -> Result<FastEventReader, FramesError> {
 }
 
 /// Times `f`, with the peak-RSS counter reset first.
-/// Runs `f` `repeats` times; the fastest time (the least disturbed by other load on the
-/// machine) and the largest peak memory are kept.
+/// A measured step: the fastest wall time of the repeats (the least disturbed by other
+/// load on the machine), the CPU time of that same run, and the largest peak memory.
+struct Measured<T> {
+    seconds: f64,
+    cpu_s: Option<f64>,
+    rss: Option<f64>,
+    out: T,
+}
+
+/// Runs `f` `repeats` times (see [`Measured`]).
 fn measure<T>(
     repeats: usize,
     mut f: impl FnMut() -> Result<T, FramesError>,
-) -> Result<(f64, Option<f64>, T), FramesError> {
-    let mut best: Option<(f64, Option<f64>, T)> = None;
+) -> Result<Measured<T>, FramesError> {
+    let mut best: Option<Measured<T>> = None;
     for _ in 0..repeats.max(1) {
         let resettable = memory::reset_peak_rss();
+        let cpu0 = memory::process_cpu_s();
         let t0 = Instant::now();
         let out = f()?;
-        let secs = t0.elapsed().as_secs_f64();
+        let seconds = t0.elapsed().as_secs_f64();
+        let cpu_s = match (cpu0, memory::process_cpu_s()) {
+            (Some(a), Some(b)) => Some(b - a),
+            _ => None,
+        };
         let rss = if resettable {
             memory::peak_rss_mib()
         } else {
             None
         };
         best = Some(match best {
-            None => (secs, rss, out),
-            Some((s, r, _)) => (s.min(secs), r.into_iter().chain(rss).reduce(f64::max), out),
+            Some(b) if b.seconds <= seconds => Measured {
+                rss: b.rss.into_iter().chain(rss).reduce(f64::max),
+                ..b
+            },
+            Some(b) => Measured {
+                seconds,
+                cpu_s,
+                rss: b.rss.into_iter().chain(rss).reduce(f64::max),
+                out,
+            },
+            None => Measured {
+                seconds,
+                cpu_s,
+                rss,
+                out,
+            },
         });
     }
     best.ok_or_else(|| FramesError::InvalidParams("no repeat ran".into()))
@@ -204,6 +235,8 @@ struct PeerOutput {
     checksum: Option<u64>,
     #[serde(default)]
     peak_rss_mb: Option<f64>,
+    #[serde(default)]
+    cpu_s: Option<f64>,
 }
 
 fn run_peer(
@@ -254,6 +287,10 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
         seed: opts.seed,
         threads: rayon::current_num_threads(),
         repeats: opts.repeats,
+        load_average: std::fs::read_to_string("/proc/loadavg")
+            .unwrap_or_default()
+            .trim()
+            .to_string(),
     };
     let recordings = [
         ("plain", Compression::None),
@@ -287,67 +324,77 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
             ),
         ];
         for (mode, params) in modes {
-            let row = |tool: &str, seconds, rss, frames, note: String| BenchRow {
+            let row = |tool: &str, seconds, cpu_s, rss, frames, note: String| BenchRow {
                 file: name.into(),
                 mode: mode.clone(),
                 tool: tool.into(),
                 seconds,
+                cpu_s,
                 peak_rss_mib: rss,
                 frames,
                 note,
             };
-            let (s, rss, n) = measure(opts.repeats, || read_all(open(&file)?))?;
+            let m = measure(opts.repeats, || read_all(open(&file)?))?;
             report.rows.push(row(
                 "floor",
-                Some(s),
-                rss,
+                Some(m.seconds),
+                m.cpu_s,
+                m.rss,
                 None,
-                format!("{n} events read + decompressed (FastEventReader)"),
+                format!("{} events read + decompressed (FastEventReader)", m.out),
             ));
-            let (s, rss, n) = measure(opts.repeats, || {
+            let m = measure(opts.repeats, || {
                 read_all(EventReader::open(&file).map_err(FramesError::source)?)
             })?;
             report.rows.push(row(
                 "EventReader read",
-                Some(s),
-                rss,
+                Some(m.seconds),
+                m.cpu_s,
+                m.rss,
                 None,
-                format!("{n} events, the general reader"),
+                format!("{} events, the general reader", m.out),
             ));
 
             let hot = HotPixelSet::empty(opts.sensor);
-            let (s, rss, sink) = measure(opts.repeats, || {
+            let m = measure(opts.repeats, || {
                 let mut sink = CountingSink::default();
                 generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
                 Ok(sink)
             })?;
-            let eventlab_frames = sink.frames;
+            let eventlab_frames = m.out.frames;
             report.rows.push(row(
                 "eventlab",
-                Some(s),
-                rss,
-                Some(sink.frames),
-                format!("touch {}", sink.touched % 10),
+                Some(m.seconds),
+                m.cpu_s,
+                m.rss,
+                Some(m.out.frames),
+                format!("touch {}", m.out.touched % 10),
             ));
 
             let out = opts.work_dir.join("bench-frames-out.h5");
-            let (s, rss, _) = measure(opts.repeats, || {
+            let m = measure(opts.repeats, || {
                 build_frames_file(&mut || open(&file), &params, "bench", "", &out)
             })?;
             let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
             let _ = std::fs::remove_file(&out);
             report.rows.push(row(
                 "eventlab -> file",
-                Some(s),
-                rss,
+                Some(m.seconds),
+                m.cpu_s,
+                m.rss,
                 Some(eventlab_frames),
                 format!("frames file {:.1} MB", size as f64 / 1e6),
             ));
 
             let Some(python) = &opts.python else {
-                report
-                    .rows
-                    .push(row("numpy", None, None, None, "skipped (no python)".into()));
+                report.rows.push(row(
+                    "numpy",
+                    None,
+                    None,
+                    None,
+                    None,
+                    "skipped (no python)".into(),
+                ));
                 continue;
             };
             let mut check = ChecksumSink::default();
@@ -376,6 +423,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                         None,
                         None,
                         None,
+                        None,
                         format!("skipped: {}", p.skipped.unwrap_or_default()),
                     )),
                     Ok(p) => {
@@ -386,11 +434,16 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                             ("numpy", c) => format!("FRAMES DIFFER: numpy {:?} frames checksum {c:?}, eventlab {} frames checksum {}", p.frames, check.frames, check.sum),
                             _ => format!("own slicing rules; read + structured array {:.2} s", p.read_s.unwrap_or(0.0)),
                         };
-                        report
-                            .rows
-                            .push(row(tool, p.total_s, p.peak_rss_mb, p.frames, note));
+                        report.rows.push(row(
+                            tool,
+                            p.total_s,
+                            p.cpu_s,
+                            p.peak_rss_mb,
+                            p.frames,
+                            note,
+                        ));
                     }
-                    Err(e) => report.rows.push(row(tool, None, None, None, e)),
+                    Err(e) => report.rows.push(row(tool, None, None, None, None, e)),
                 }
             }
         }
@@ -414,6 +467,7 @@ impl fmt::Display for BenchReport {
             "eventlab frame benchmark: {} events, seed {}, {} rayon threads, best of {} runs",
             self.n_events, self.seed, self.threads, self.repeats
         )?;
+        writeln!(f, "  load average at start: {} (wall times include waiting for a core; cpu s is all threads)", self.load_average)?;
         for (name, size) in &self.files {
             writeln!(f, "  {name} ({:.1} MB)", *size as f64 / 1e6)?;
         }
@@ -428,8 +482,8 @@ impl fmt::Display for BenchReport {
             writeln!(f, "\n[{file}, {mode}]")?;
             writeln!(
                 f,
-                "  {:<18} {:>9} {:>12} {:>10} {:>7}  note",
-                "tool", "seconds", "x eventlab", "peak MiB", "frames"
+                "  {:<18} {:>9} {:>8} {:>12} {:>10} {:>7}  note",
+                "tool", "seconds", "cpu s", "x eventlab", "peak MiB", "frames"
             )?;
             let base = self.seconds(file, mode, "eventlab");
             for r in self
@@ -440,6 +494,10 @@ impl fmt::Display for BenchReport {
                 let secs = r
                     .seconds
                     .map(|s| format!("{s:.3}"))
+                    .unwrap_or_else(|| "-".into());
+                let cpu = r
+                    .cpu_s
+                    .map(|s| format!("{s:.2}"))
                     .unwrap_or_else(|| "-".into());
                 let ratio = match (r.seconds, base) {
                     (Some(s), Some(b)) if b > 0.0 => format!("{:.2}", s / b),
@@ -455,7 +513,7 @@ impl fmt::Display for BenchReport {
                     .unwrap_or_else(|| "-".into());
                 writeln!(
                     f,
-                    "  {:<18} {secs:>9} {ratio:>12} {rss:>10} {frames:>7}  {}",
+                    "  {:<18} {secs:>9} {cpu:>8} {ratio:>12} {rss:>10} {frames:>7}  {}",
                     r.tool, r.note
                 )?;
             }
