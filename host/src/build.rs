@@ -56,7 +56,9 @@ pub enum BuildError {
         reason: String,
     },
     /// The plugin's source folder is missing.
-    #[error("plugin {name}'s source folder {path} does not exist; fix its `path` in registry.toml")]
+    #[error(
+        "plugin {name}'s source folder {path} does not exist; fix its `path` in registry.toml"
+    )]
     NoSource {
         /// Plugin.
         name: String,
@@ -81,19 +83,34 @@ impl BuildLayout {
     /// the current executable (`target/<profile>/`, or its parent for test binaries in
     /// `target/<profile>/deps/`).
     pub fn from_env(workspace_root: &Path) -> Self {
-        let lib_dir = std::env::var_os("EVENTLAB_PLUGIN_DIR").map(PathBuf::from).or_else(|| {
-            let exe = std::env::current_exe().ok()?;
-            let mut dir = exe.parent()?.to_path_buf();
-            if dir.file_name().is_some_and(|n| n == "deps" || n == "examples") {
-                dir = dir.parent()?.to_path_buf();
-            }
-            Some(dir)
-        });
+        let lib_dir = std::env::var_os("EVENTLAB_PLUGIN_DIR")
+            .map(PathBuf::from)
+            .or_else(|| {
+                let exe = std::env::current_exe().ok()?;
+                let mut dir = exe.parent()?.to_path_buf();
+                if dir
+                    .file_name()
+                    .is_some_and(|n| n == "deps" || n == "examples")
+                {
+                    dir = dir.parent()?.to_path_buf();
+                }
+                Some(dir)
+            });
         let lib_dir = lib_dir.unwrap_or_else(|| workspace_root.join("target").join("debug"));
-        let profile_dir = lib_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "debug".into());
-        let target_dir = lib_dir.parent().map(Path::to_path_buf).unwrap_or_else(|| workspace_root.join("target"));
+        let profile_dir = lib_dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "debug".into());
+        let target_dir = lib_dir
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| workspace_root.join("target"));
         let git_cache = cache_root().join("plugins");
-        Self { target_dir, profile_dir, git_cache }
+        Self {
+            target_dir,
+            profile_dir,
+            git_cache,
+        }
     }
 
     /// The folder holding built libraries.
@@ -105,14 +122,21 @@ impl BuildLayout {
     pub fn library_path(&self, entry: &Entry) -> PathBuf {
         match &entry.source {
             Source::Path(_) => self.lib_dir().join(lib_file_name(&entry.lib_stem())),
-            Source::Git { .. } => self.git_checkout(entry).join("target").join("release").join(lib_file_name(&entry.lib_stem())),
+            Source::Git { .. } => self
+                .git_checkout(entry)
+                .join("target")
+                .join("release")
+                .join(lib_file_name(&entry.lib_stem())),
         }
     }
 
     /// Where a community plugin is cloned.
     pub fn git_checkout(&self, entry: &Entry) -> PathBuf {
         match &entry.source {
-            Source::Git { rev, .. } => self.git_cache.join(format!("{}-{}", entry.name, &rev[..rev.len().min(12)])),
+            Source::Git { rev, .. } => {
+                self.git_cache
+                    .join(format!("{}-{}", entry.name, &rev[..rev.len().min(12)]))
+            }
             Source::Path(p) => p.clone(),
         }
     }
@@ -151,7 +175,9 @@ pub fn cache_root() -> PathBuf {
     if let Some(p) = std::env::var_os("XDG_CACHE_HOME") {
         return PathBuf::from(p).join("eventlab");
     }
-    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache").join("eventlab")).unwrap_or_else(|| PathBuf::from(".eventlab-cache"))
+    std::env::var_os("HOME")
+        .map(|h| PathBuf::from(h).join(".cache").join("eventlab"))
+        .unwrap_or_else(|| PathBuf::from(".eventlab-cache"))
 }
 
 /// `lib<stem>.so` on Linux, `lib<stem>.dylib` on macOS, `<stem>.dll` on Windows.
@@ -180,7 +206,9 @@ pub enum LibraryState {
 }
 
 fn newest_mtime(dir: &Path, best: &mut Option<(SystemTime, PathBuf)>) {
-    let Ok(rd) = std::fs::read_dir(dir) else { return };
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
     for entry in rd.flatten() {
         let path = entry.path();
         let name = entry.file_name();
@@ -206,7 +234,11 @@ pub fn library_state(library: &Path, plugin_dir: &Path, workspace_root: &Path) -
         return LibraryState::Missing;
     };
     let mut newest = None;
-    for dir in [plugin_dir.to_path_buf(), workspace_root.join("plugin-api").join("src"), workspace_root.join("sdk")] {
+    for dir in [
+        plugin_dir.to_path_buf(),
+        workspace_root.join("plugin-api").join("src"),
+        workspace_root.join("sdk"),
+    ] {
         newest_mtime(&dir, &mut newest);
     }
     match newest {
@@ -216,17 +248,28 @@ pub fn library_state(library: &Path, plugin_dir: &Path, workspace_root: &Path) -
 }
 
 /// Builds an in-tree plugin with cargo (output goes to the terminal).
-pub fn build_in_tree(entry: &Entry, layout: &BuildLayout, workspace_root: &Path) -> Result<PathBuf, BuildError> {
+pub fn build_in_tree(
+    entry: &Entry,
+    layout: &BuildLayout,
+    workspace_root: &Path,
+) -> Result<PathBuf, BuildError> {
     if let Source::Path(dir) = &entry.source {
         if !dir.is_dir() {
-            return Err(BuildError::NoSource { name: entry.name.clone(), path: dir.clone() });
+            return Err(BuildError::NoSource {
+                name: entry.name.clone(),
+                path: dir.clone(),
+            });
         }
     }
     let argv = layout.build_command(entry, workspace_root);
     run_cargo(&entry.name, &argv)?;
     let lib = layout.library_path(entry);
     if !lib.exists() {
-        return Err(BuildError::NotProduced { name: entry.name.clone(), path: lib, crate_name: entry.crate_name.clone() });
+        return Err(BuildError::NotProduced {
+            name: entry.name.clone(),
+            path: lib,
+            crate_name: entry.crate_name.clone(),
+        });
     }
     Ok(lib)
 }
@@ -236,9 +279,16 @@ fn run_cargo(name: &str, argv: &[String]) -> Result<(), BuildError> {
     let status = Command::new(&argv[0])
         .args(&argv[1..])
         .status()
-        .map_err(|e| BuildError::NoCargo { name: name.into(), source: e })?;
+        .map_err(|e| BuildError::NoCargo {
+            name: name.into(),
+            source: e,
+        })?;
     if !status.success() {
-        return Err(BuildError::CargoFailed { name: name.into(), command: argv.join(" "), status: status.to_string() });
+        return Err(BuildError::CargoFailed {
+            name: name.into(),
+            command: argv.join(" "),
+            status: status.to_string(),
+        });
     }
     Ok(())
 }
@@ -246,10 +296,18 @@ fn run_cargo(name: &str, argv: &[String]) -> Result<(), BuildError> {
 /// Clones a community plugin at its exact commit (once) and builds it in release mode.
 pub fn build_git(entry: &Entry, layout: &BuildLayout) -> Result<PathBuf, BuildError> {
     let Source::Git { url, rev } = &entry.source else {
-        return Err(BuildError::NoSource { name: entry.name.clone(), path: PathBuf::new() });
+        return Err(BuildError::NoSource {
+            name: entry.name.clone(),
+            path: PathBuf::new(),
+        });
     };
     let checkout = layout.git_checkout(entry);
-    let git_err = |reason: String| BuildError::Git { name: entry.name.clone(), url: url.clone(), rev: rev.clone(), reason };
+    let git_err = |reason: String| BuildError::Git {
+        name: entry.name.clone(),
+        url: url.clone(),
+        rev: rev.clone(),
+        reason,
+    };
     if !checkout.join("Cargo.toml").exists() {
         crate::build::git::clone_at(url, rev, &checkout).map_err(git_err)?;
     }
@@ -265,7 +323,11 @@ pub fn build_git(entry: &Entry, layout: &BuildLayout) -> Result<PathBuf, BuildEr
     run_cargo(&entry.name, &argv)?;
     let lib = layout.library_path(entry);
     if !lib.exists() {
-        return Err(BuildError::NotProduced { name: entry.name.clone(), path: lib, crate_name: entry.crate_name.clone() });
+        return Err(BuildError::NotProduced {
+            name: entry.name.clone(),
+            path: lib,
+            crate_name: entry.crate_name.clone(),
+        });
     }
     Ok(lib)
 }
@@ -278,22 +340,34 @@ pub mod git {
     /// exactly; `dest` appears only once complete.
     pub fn clone_at(url: &str, rev: &str, dest: &Path) -> Result<(), String> {
         let parent = dest.parent().ok_or("the cache folder has no parent")?;
-        std::fs::create_dir_all(parent).map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+        std::fs::create_dir_all(parent)
+            .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
         let tmp = tempfile::Builder::new()
             .prefix(".clone-")
             .tempdir_in(parent)
-            .map_err(|e| format!("cannot create a temporary folder in {}: {e}", parent.display()))?;
+            .map_err(|e| {
+                format!(
+                    "cannot create a temporary folder in {}: {e}",
+                    parent.display()
+                )
+            })?;
         let repo = git2::Repository::clone(url, tmp.path()).map_err(|e| e.message().to_string())?;
-        let oid = git2::Oid::from_str(rev).map_err(|e| format!("bad commit {rev}: {}", e.message()))?;
+        let oid =
+            git2::Oid::from_str(rev).map_err(|e| format!("bad commit {rev}: {}", e.message()))?;
         let commit = repo
             .find_commit(oid)
             .or_else(|_| repo.revparse_single(rev).and_then(|o| o.peel_to_commit()))
             .map_err(|_| format!("commit {rev} is not in the repository"))?;
-        repo.checkout_tree(commit.as_object(), Some(git2::build::CheckoutBuilder::new().force()))
+        repo.checkout_tree(
+            commit.as_object(),
+            Some(git2::build::CheckoutBuilder::new().force()),
+        )
+        .map_err(|e| e.message().to_string())?;
+        repo.set_head_detached(commit.id())
             .map_err(|e| e.message().to_string())?;
-        repo.set_head_detached(commit.id()).map_err(|e| e.message().to_string())?;
         let kept = tmp.keep();
-        std::fs::rename(&kept, dest).map_err(|e| format!("cannot move the clone to {}: {e}", dest.display()))?;
+        std::fs::rename(&kept, dest)
+            .map_err(|e| format!("cannot move the clone to {}: {e}", dest.display()))?;
         Ok(())
     }
 }

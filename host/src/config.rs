@@ -44,6 +44,9 @@ pub struct Config {
     pub ground_truth_tolerance: f64,
     /// Keep a place only if it starts at least this many seconds after the last kept one.
     pub filter_places_sec: f64,
+    /// Detect hot pixels: a pixel is hot when its event count exceeds this multiple of the
+    /// median count (`null`: only the dataset's published hot-pixel list, if any).
+    pub hot_pixel_detect: Option<f64>,
     /// Recall@K values reported.
     pub recall_ks: Vec<usize>,
     /// Seed for every random choice (recorded in each result).
@@ -69,6 +72,7 @@ impl Default for Config {
             num_events: vec![100_000],
             ground_truth_tolerance: 70.0,
             filter_places_sec: 0.0,
+            hot_pixel_detect: None,
             recall_ks: vec![1, 5, 10],
             seed: 0,
             threads: 0,
@@ -115,27 +119,42 @@ impl Config {
         let mut value = serde_json::to_value(Config::default()).unwrap_or_default();
         let mut origin = "defaults".to_string();
         if let Some(p) = path {
-            let text = std::fs::read_to_string(p).map_err(|e| ConfigError::Io { path: p.into(), source: e })?;
+            let text = std::fs::read_to_string(p).map_err(|e| ConfigError::Io {
+                path: p.into(),
+                source: e,
+            })?;
             let v = crate::yaml::to_json(&text, p)?;
             check_keys(&v, &p.display().to_string())?;
             crate::yaml::merge(&mut value, &v);
             origin = p.display().to_string();
         }
         for s in sets {
-            let (k, v) = s.split_once('=').ok_or_else(|| ConfigError::BadSet { given: s.clone() })?;
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| ConfigError::BadSet { given: s.clone() })?;
             let parsed = crate::yaml::to_json(v, Path::new("--set"))?;
-            let parsed = if parsed == serde_json::json!({}) && !v.trim().starts_with('{') { serde_json::Value::String(v.into()) } else { parsed };
+            let parsed = if parsed == serde_json::json!({}) && !v.trim().starts_with('{') {
+                serde_json::Value::String(v.into())
+            } else {
+                parsed
+            };
             let mut overlay = serde_json::Value::Null;
             let mut slot = &mut overlay;
             for part in k.split('.') {
                 *slot = serde_json::json!({});
-                slot = slot.as_object_mut().map(|m| m.entry(part.to_string()).or_insert(serde_json::Value::Null)).unwrap_or_else(|| unreachable!());
+                slot = slot
+                    .as_object_mut()
+                    .map(|m| m.entry(part.to_string()).or_insert(serde_json::Value::Null))
+                    .unwrap_or_else(|| unreachable!());
             }
             *slot = parsed;
             check_keys(&overlay, &format!("--set {s}"))?;
             crate::yaml::merge(&mut value, &overlay);
         }
-        serde_json::from_value(value).map_err(|e| ConfigError::Schema { origin, message: e.to_string() })
+        serde_json::from_value(value).map_err(|e| ConfigError::Schema {
+            origin,
+            message: e.to_string(),
+        })
     }
 
     /// The windows (or event counts) to run, as labels for messages.
@@ -148,21 +167,43 @@ impl Config {
 }
 
 const KEYS: &[&str] = &[
-    "data_path", "results_path", "frame_generator", "frame_accumulator", "timewindows", "num_events",
-    "ground_truth_tolerance", "filter_places_sec", "recall_ks", "seed", "threads", "baselines", "datasets",
+    "data_path",
+    "results_path",
+    "frame_generator",
+    "frame_accumulator",
+    "timewindows",
+    "num_events",
+    "ground_truth_tolerance",
+    "filter_places_sec",
+    "hot_pixel_detect",
+    "recall_ks",
+    "seed",
+    "threads",
+    "baselines",
+    "datasets",
     "method_timeout_s",
 ];
 
 fn check_keys(v: &serde_json::Value, origin: &str) -> Result<(), ConfigError> {
     let Some(map) = v.as_object() else {
-        return Err(ConfigError::Schema { origin: origin.into(), message: "the configuration must be a mapping of keys to values".into() });
+        return Err(ConfigError::Schema {
+            origin: origin.into(),
+            message: "the configuration must be a mapping of keys to values".into(),
+        });
     };
     for k in map.keys() {
         if !KEYS.contains(&k.as_str()) {
-            let nearest = KEYS.iter().min_by_key(|c| crate::registry::edit_distance(c, k)).copied().unwrap_or("");
+            let nearest = KEYS
+                .iter()
+                .min_by_key(|c| crate::registry::edit_distance(c, k))
+                .copied()
+                .unwrap_or("");
             return Err(ConfigError::Schema {
                 origin: origin.into(),
-                message: format!("unknown key {k:?} (did you mean {nearest:?}? accepted keys: {})", KEYS.join(", ")),
+                message: format!(
+                    "unknown key {k:?} (did you mean {nearest:?}? accepted keys: {})",
+                    KEYS.join(", ")
+                ),
             });
         }
     }
@@ -178,7 +219,11 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("config.yaml");
         std::fs::write(&p, "timewindows: [33, 66]\nfilter_places_sec: 1.0\n").unwrap();
-        let c = Config::load(Some(&p), &["seed=5".into(), "baselines.sad.sequence_length=3".into()]).unwrap();
+        let c = Config::load(
+            Some(&p),
+            &["seed=5".into(), "baselines.sad.sequence_length=3".into()],
+        )
+        .unwrap();
         assert_eq!(c.timewindows, vec![33.0, 66.0]);
         assert_eq!(c.seed, 5);
         assert_eq!(c.baselines["sad"]["sequence_length"], 3);

@@ -12,8 +12,8 @@
 pub mod build;
 pub mod config;
 pub mod exec;
-pub mod pipeline;
 pub mod ops;
+pub mod pipeline;
 pub mod plugin;
 pub mod registry;
 pub mod scaffold;

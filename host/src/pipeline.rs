@@ -9,16 +9,21 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use eventlab_core::units::Quantity;
 use eventlab_core::{Place, ScoreMatrix};
-use eventlab_frames::{FrameCache, FrameMode, FrameParams, FramesError, FramesFile, PolarityMode};
+use eventlab_frames::{
+    FrameCache, FrameMode, FrameParams, FramesError, FramesFile, HotPixelDetection, PolarityMode,
+    StartOffset,
+};
 use eventlab_groundtruth::{build_ground_truth_with_report, GtParams, PositionTrack};
 use eventlab_metrics::{evaluate, MetricsParams, MetricsReport};
 use eventlab_plugin_api::types::{
-    Execution, MethodOutput, PrepareRequest, PreparedSequence, RunContext, TimeUnitName, TraverseInput,
+    Execution, MethodOutput, PrepareRequest, PreparedSequence, RunContext, TimeUnitName,
+    TraverseInput,
 };
 use eventlab_results::{
-    FileChecksum, GroundTruthSidecar, Metrics, PluginProvenance, PrPoint, Provenance, RecallAtK, RunDir, RunIdentity,
-    RunRecord, RunStatus, StageTimings, VprMetrics,
+    FileChecksum, GroundTruthSidecar, Metrics, PluginProvenance, PrPoint, Provenance, RecallAtK,
+    RunDir, RunIdentity, RunRecord, RunStatus, StageTimings, VprMetrics,
 };
 
 use crate::config::{Accumulator, Config};
@@ -59,7 +64,10 @@ pub struct RunError {
 }
 
 fn err(stage: &'static str) -> impl Fn(&dyn std::fmt::Display) -> RunError {
-    move |e| RunError { stage, message: e.to_string() }
+    move |e| RunError {
+        stage,
+        message: e.to_string(),
+    }
 }
 
 fn unit(u: TimeUnitName) -> eventlab_core::TimeUnit {
@@ -93,13 +101,24 @@ fn checksum(path: &Path) -> Result<String, RunError> {
             }
         }
     }
-    let sha = eventlab_core::cache_key::sha256_file(path).map_err(|x| e(&format!("{}: {x}", path.display())))?;
-    let _ = eventlab_core::atomic::write_bytes(&side, serde_json::json!({"stamp": stamp, "sha256": sha}).to_string().as_bytes());
+    let sha = eventlab_core::cache_key::sha256_file(path)
+        .map_err(|x| e(&format!("{}: {x}", path.display())))?;
+    let _ = eventlab_core::atomic::write_bytes(
+        &side,
+        serde_json::json!({"stamp": stamp, "sha256": sha})
+            .to_string()
+            .as_bytes(),
+    );
     Ok(sha)
 }
 
-fn params_for(defaults_yaml: &str, origin: &str, overrides: Option<&serde_json::Value>) -> Result<serde_json::Value, RunError> {
-    let mut v = crate::yaml::to_json(defaults_yaml, Path::new(origin)).map_err(|e| err("config")(&e))?;
+fn params_for(
+    defaults_yaml: &str,
+    origin: &str,
+    overrides: Option<&serde_json::Value>,
+) -> Result<serde_json::Value, RunError> {
+    let mut v =
+        crate::yaml::to_json(defaults_yaml, Path::new(origin)).map_err(|e| err("config")(&e))?;
     if let Some(o) = overrides {
         crate::yaml::merge(&mut v, o);
     }
@@ -118,9 +137,15 @@ pub fn frame_params(config: &Config, index: usize, prepared: &PreparedSequence) 
     };
     p.filter_places_sec = config.filter_places_sec;
     if let Some(off) = &prepared.start_offset {
-        if let Ok(v) = serde_json::from_value(serde_json::json!({"relative": {"value": off.value, "unit": off.unit}})) {
-            p.start_offset = v;
-        }
+        p.start_offset = StartOffset::AfterFirstEvent(Quantity {
+            value: off.value,
+            unit: unit(off.unit),
+        });
+    }
+    if let Some(ratio) = config.hot_pixel_detect {
+        p.hot_pixels.detect = Some(HotPixelDetection {
+            max_count_over_median: ratio,
+        });
     }
     if let Some(hp) = &prepared.hot_pixels_path {
         p.hot_pixels.list_file = Some(hp.clone());
@@ -130,22 +155,31 @@ pub fn frame_params(config: &Config, index: usize, prepared: &PreparedSequence) 
 
 fn read_track(prepared: &PreparedSequence, seq: &str) -> Result<PositionTrack, RunError> {
     let e = err("ground truth");
-    let track = prepared.track.as_ref().ok_or_else(|| e(&format!("sequence {seq} has no position track, so no ground truth can be built")))?;
+    let track = prepared.track.as_ref().ok_or_else(|| {
+        e(&format!(
+            "sequence {seq} has no position track, so no ground truth can be built"
+        ))
+    })?;
     match track.format.as_str() {
         "standard_csv" => eventlab_groundtruth::read_track_csv(&track.path).map_err(|x| e(&x)),
         "tum" => eventlab_groundtruth::read_tum(
             &track.path,
-            &eventlab_groundtruth::TumOptions { time_unit: eventlab_core::TimeUnit::S, time_offset: 0, frame_name: "mocap".into() },
+            &eventlab_groundtruth::TumOptions {
+                time_unit: eventlab_core::TimeUnit::S,
+                time_offset: 0,
+                frame_name: "mocap".into(),
+            },
         )
         .map_err(|x| e(&x)),
-        other => Err(e(&format!("position track format {other:?} of {seq} is not supported by this eventlab"))),
+        other => Err(e(&format!(
+            "position track format {other:?} of {seq} is not supported by this eventlab"
+        ))),
     }
 }
 
 /// Runs every window (or event count) of the sweep; returns one outcome per entry.
 pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, RunError> {
     let started = std::time::SystemTime::now();
-    let t_data = Instant::now();
     let cfg = &req.config;
     if cfg.frame_generator != "frames" {
         return Err(err("config")(&format!(
@@ -154,23 +188,47 @@ pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, Run
         )));
     }
     if cfg.sweep_len() == 0 {
-        return Err(err("config")(&"timewindows (or num_events for eventcount) is empty: nothing to run"));
+        return Err(err("config")(
+            &"timewindows (or num_events for eventcount) is empty: nothing to run",
+        ));
     }
     // 1. Data.
-    let dataset_plugin = resolver.open_dataset(&req.dataset).map_err(|e| err("data")(&e))?;
-    let ds_params = params_for(&dataset_plugin.default_params_yaml(), &format!("<defaults of {}>", req.dataset), cfg.datasets.get(&req.dataset))?;
-    let mut dataset = dataset_plugin.client.instantiate(&ds_params).map_err(|e| err("data")(&e))?;
+    let dataset_plugin = resolver
+        .open_dataset(&req.dataset)
+        .map_err(|e| err("data")(&e))?;
+    let baseline_plugin = resolver
+        .open_baseline(&req.baseline)
+        .map_err(|e| err("method")(&e))?;
+    let t_data = Instant::now();
+    let ds_params = params_for(
+        &dataset_plugin.default_params_yaml(),
+        &format!("<defaults of {}>", req.dataset),
+        cfg.datasets.get(&req.dataset),
+    )?;
+    let mut dataset = dataset_plugin
+        .client
+        .instantiate(&ds_params)
+        .map_err(|e| err("data")(&e))?;
     let description = dataset.describe().map_err(|e| err("data")(&e))?;
     let data_root = cfg.data_path.join(&req.dataset);
     let mut traverses = Vec::new();
     for seq in [&req.reference, &req.query] {
-        let facts = description.sequences.iter().find(|s| &s.name == seq).ok_or_else(|| {
-            err("data")(&format!(
-                "dataset {} has no sequence {seq:?} (known: {})",
-                req.dataset,
-                description.sequences.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
-            ))
-        })?;
+        let facts = description
+            .sequences
+            .iter()
+            .find(|s| &s.name == seq)
+            .ok_or_else(|| {
+                err("data")(&format!(
+                    "dataset {} has no sequence {seq:?} (known: {})",
+                    req.dataset,
+                    description
+                        .sequences
+                        .iter()
+                        .map(|s| s.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?;
         let raw_dir = data_root.join(seq).join("raw");
         for f in &facts.files {
             let local = raw_dir.join(&f.filename);
@@ -187,7 +245,9 @@ pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, Run
             sequence: seq.clone(),
             raw_dir,
             out_dir: data_root.join(seq),
-            cache_dir: crate::build::cache_root().join("datasets").join(&req.dataset),
+            cache_dir: crate::build::cache_root()
+                .join("datasets")
+                .join(&req.dataset),
             threads: cfg.threads.max(1),
         };
         let prepared = dataset.prepare(&request).map_err(|e| err("data")(&e))?;
@@ -195,16 +255,32 @@ pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, Run
             Some(s) => s.clone(),
             None => checksum(&prepared.events_path)?,
         };
-        traverses.push(Traverse { name: seq.clone(), prepared, sha256 });
+        traverses.push(Traverse {
+            name: seq.clone(),
+            prepared,
+            sha256,
+        });
     }
     let data_s = t_data.elapsed().as_secs_f64();
 
-    let baseline_plugin = resolver.open_baseline(&req.baseline).map_err(|e| err("method")(&e))?;
-    let bl_params = params_for(&baseline_plugin.default_params_yaml(), &format!("<defaults of {}>", req.baseline), cfg.baselines.get(&req.baseline))?;
+    let bl_params = params_for(
+        &baseline_plugin.default_params_yaml(),
+        &format!("<defaults of {}>", req.baseline),
+        cfg.baselines.get(&req.baseline),
+    )?;
 
     let mut outcomes = Vec::new();
     for index in 0..cfg.sweep_len() {
-        outcomes.push(run_one(req, &traverses, index, &baseline_plugin, &bl_params, &dataset_plugin.meta, data_s, started)?);
+        outcomes.push(run_one(
+            req,
+            &traverses,
+            index,
+            &baseline_plugin,
+            &bl_params,
+            &dataset_plugin.meta,
+            data_s,
+            started,
+        )?);
     }
     Ok(outcomes)
 }
@@ -235,13 +311,20 @@ fn run_one(
                 None => eventlab_events::EventReader::open(&path),
                 Some(l) => {
                     let mapping: eventlab_events::LayoutMapping = serde_json::from_value(l.clone())
-                        .map_err(|e| FramesError::InvalidParams(format!("bad layout mapping for {}: {e}", path.display())))?;
+                        .map_err(|e| {
+                            FramesError::InvalidParams(format!(
+                                "bad layout mapping for {}: {e}",
+                                path.display()
+                            ))
+                        })?;
                     eventlab_events::EventReader::open_with(&path, &mapping)
                 }
             };
             r.map_err(|e| FramesError::Source(Box::new(e)))
         };
-        let entry = cache.get_or_build_with(&t.sha256, &params, &mut open).map_err(|e| err("frames")(&format!("{}: {e}", t.name)))?;
+        let entry = cache
+            .get_or_build_with(&t.sha256, &params, &mut open)
+            .map_err(|e| err("frames")(&format!("{}: {e}", t.name)))?;
         frames.push(entry.path);
         fparams.push(params);
     }
@@ -251,9 +334,16 @@ fn run_one(
     let t_gt = Instant::now();
     let places: Vec<Vec<Place>> = frames
         .iter()
-        .map(|p| FramesFile::open(p).map(|f| f.places()).map_err(|e| err("frames")(&e)))
+        .map(|p| {
+            FramesFile::open(p)
+                .map(|f| f.places())
+                .map_err(|e| err("frames")(&e))
+        })
         .collect::<Result<_, _>>()?;
-    let tracks: Vec<PositionTrack> = traverses.iter().map(|t| read_track(&t.prepared, &t.name)).collect::<Result<_, _>>()?;
+    let tracks: Vec<PositionTrack> = traverses
+        .iter()
+        .map(|t| read_track(&t.prepared, &t.name))
+        .collect::<Result<_, _>>()?;
     let time_unit = unit(traverses[0].prepared.time_unit);
     let gt_params = match tracks[0].frame() {
         Some(_) => GtParams::metric(time_unit, cfg.ground_truth_tolerance),
@@ -268,7 +358,7 @@ fn run_one(
         FrameMode::EventCount { events_per_frame } => format!("{events_per_frame}ev"),
     };
     let frames_json = serde_json::to_value(&fparams[0]).map_err(|e| err("frames")(&e))?;
-    let frames_record = eventlab_results::FrameParams::new(frames_json.as_object().cloned().unwrap_or_default());
+    let frames_record = eventlab_results::FrameParams::new(record_params(&fparams[0]));
     let resolved = serde_json::json!({
         "config": cfg, "baseline_params": bl_params, "frames": frames_json,
         "baseline": req.baseline, "dataset": req.dataset, "reference": req.reference, "query": req.query,
@@ -286,7 +376,10 @@ fn run_one(
         frames: frames_record,
         repeat: 0,
     };
-    let scratch = tempfile::Builder::new().prefix("eventlab-run-").tempdir().map_err(|e| err("method")(&e))?;
+    let scratch = tempfile::Builder::new()
+        .prefix("eventlab-run-")
+        .tempdir()
+        .map_err(|e| err("method")(&e))?;
     let traverse_input = |i: usize| TraverseInput {
         sequence: traverses[i].name.clone(),
         events_path: traverses[i].prepared.events_path.clone(),
@@ -302,20 +395,35 @@ fn run_one(
         frame_params: serde_json::to_value(&fparams[0]).unwrap_or_default(),
         work_dir: scratch.path().join("work"),
         output_dir: scratch.path().join("output"),
-        cache_dir: crate::build::cache_root().join("baselines").join(&req.baseline),
+        cache_dir: crate::build::cache_root()
+            .join("baselines")
+            .join(&req.baseline),
         seed: cfg.seed,
-        threads: if cfg.threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { cfg.threads },
+        threads: if cfg.threads == 0 {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        } else {
+            cfg.threads
+        },
         extra: Default::default(),
     };
     for d in [&ctx.work_dir, &ctx.output_dir, &ctx.cache_dir] {
         std::fs::create_dir_all(d).map_err(|e| err("method")(&format!("{}: {e}", d.display())))?;
     }
-    let mut method = baseline_plugin.client.instantiate(bl_params).map_err(|e| err("method")(&e))?;
+    let mut method = baseline_plugin
+        .client
+        .instantiate(bl_params)
+        .map_err(|e| err("method")(&e))?;
     method.format_data(&ctx).map_err(|e| err("method")(&e))?;
     match method.build_execute(&ctx).map_err(|e| err("method")(&e))? {
         Execution::InProcess => method.run(&ctx).map_err(|e| err("method")(&e))?,
-        Execution::Process(spec) => crate::exec::run_process(&spec, &scratch.path().join("method.log"), cfg.method_timeout_s)
-            .map_err(|e| err("method")(&e))?,
+        Execution::Process(spec) => crate::exec::run_process(
+            &spec,
+            &scratch.path().join("method.log"),
+            cfg.method_timeout_s,
+        )
+        .map_err(|e| err("method")(&e))?,
     }
     let output = method.parse_results(&ctx).map_err(|e| err("method")(&e))?;
     let method_s = t_method.elapsed().as_secs_f64();
@@ -323,7 +431,9 @@ fn run_one(
     // 5. Metrics for every matrix, each against GT for exactly its places.
     let t_metrics = Instant::now();
     let MethodOutput::Matrices { matrices } = output else {
-        return Err(err("metrics")(&"the method returned a trajectory; SLAM evaluation (RMSE-ATE) is not available yet"));
+        return Err(err("metrics")(
+            &"the method returned a trajectory; SLAM evaluation (RMSE-ATE) is not available yet",
+        ));
     };
     let results_root = cfg.results_path.clone();
     let mut dir = RunDir::create(&results_root, &identity).map_err(|e| err("results")(&e))?;
@@ -334,16 +444,37 @@ fn run_one(
         let sm = ScoreMatrix::read(&m.path).map_err(|e| err("metrics")(&e))?;
         let pick = |all: &[Place], ids: &[u32], side: &str| -> Result<Vec<Place>, RunError> {
             ids.iter()
-                .map(|id| all.iter().find(|p| p.id == *id).copied().ok_or_else(|| err("metrics")(&format!("matrix {} names {side} place {id}, which the frames do not have", m.path.display()))))
+                .map(|id| {
+                    all.iter().find(|p| p.id == *id).copied().ok_or_else(|| {
+                        err("metrics")(&format!(
+                            "matrix {} names {side} place {id}, which the frames do not have",
+                            m.path.display()
+                        ))
+                    })
+                })
                 .collect()
         };
         let t0 = Instant::now();
         let rp = pick(&places[0], &sm.ref_place_ids, "reference")?;
         let qp = pick(&places[1], &sm.query_place_ids, "query")?;
-        let (gt, _report) = build_ground_truth_with_report(&rp, &tracks[0], &qp, &tracks[1], &gt_params).map_err(|e| err("ground truth")(&e))?;
+        let (gt, _report) =
+            build_ground_truth_with_report(&rp, &tracks[0], &qp, &tracks[1], &gt_params)
+                .map_err(|e| err("ground truth")(&e))?;
         gt_s += t0.elapsed().as_secs_f64();
-        let report = evaluate(&sm, &gt, &MetricsParams { ks: cfg.recall_ks.clone(), ..Default::default() }).map_err(|e| err("metrics")(&e))?;
-        let name = if m.name.is_empty() { format!("m{i}") } else { m.name.clone() };
+        let report = evaluate(
+            &sm,
+            &gt,
+            &MetricsParams {
+                ks: cfg.recall_ks.clone(),
+                ..Default::default()
+            },
+        )
+        .map_err(|e| err("metrics")(&e))?;
+        let name = if m.name.is_empty() {
+            format!("m{i}")
+        } else {
+            m.name.clone()
+        };
         let stem = format!("matrix_{name}");
         let (npy, _) = dir.add_matrix(&stem, &sm).map_err(|e| err("results")(&e))?;
         let gt_side = GroundTruthSidecar {
@@ -356,7 +487,9 @@ fn run_one(
                 "builder": serde_json::to_value(&gt_params).unwrap_or_default(),
             }),
         };
-        let (gt_npy, _) = dir.add_ground_truth(&format!("gt_{name}"), &gt.data, &gt_side).map_err(|e| err("results")(&e))?;
+        let (gt_npy, _) = dir
+            .add_ground_truth(&format!("gt_{name}"), &gt.data, &gt_side)
+            .map_err(|e| err("results")(&e))?;
         vpr.push(to_vpr(&name, &report, npy, gt_npy));
     }
     let metrics_s = t_metrics.elapsed().as_secs_f64();
@@ -365,26 +498,87 @@ fn run_one(
     let provenance = Provenance {
         eventlab_version: env!("CARGO_PKG_VERSION").into(),
         plugins: vec![
-            PluginProvenance { name: baseline_plugin.meta.name.clone(), kind: "baseline".into(), version: baseline_plugin.meta.version.clone(), api_version: baseline_plugin.meta.api_version.clone() },
-            PluginProvenance { name: dataset_meta.name.clone(), kind: "dataset".into(), version: dataset_meta.version.clone(), api_version: dataset_meta.api_version.clone() },
+            PluginProvenance {
+                name: baseline_plugin.meta.name.clone(),
+                kind: "baseline".into(),
+                version: baseline_plugin.meta.version.clone(),
+                api_version: baseline_plugin.meta.api_version.clone(),
+            },
+            PluginProvenance {
+                name: dataset_meta.name.clone(),
+                kind: "dataset".into(),
+                version: dataset_meta.version.clone(),
+                api_version: dataset_meta.api_version.clone(),
+            },
         ],
         config_hash: key.hex(),
         config: resolved,
-        data_files: traverses.iter().map(|t| FileChecksum { path: t.prepared.events_path.display().to_string(), sha256: t.sha256.clone() }).collect(),
+        data_files: traverses
+            .iter()
+            .map(|t| FileChecksum {
+                path: t.prepared.events_path.display().to_string(),
+                sha256: t.sha256.clone(),
+            })
+            .collect(),
         upstream_commits: Default::default(),
         seeds,
-        host_name: std::fs::read_to_string("/etc/hostname").map(|s| s.trim().to_string()).unwrap_or_default(),
+        host_name: std::fs::read_to_string("/etc/hostname")
+            .map(|s| s.trim().to_string())
+            .unwrap_or_default(),
         started_utc: eventlab_results::utc_rfc3339(started),
         finished_utc: eventlab_results::utc_rfc3339(std::time::SystemTime::now()),
         status: RunStatus::Ok,
         log_path: None,
     };
-    let timings = StageTimings { data_s: Some(data_s), frames_s: Some(frames_s), ground_truth_s: Some(gt_s), method_s: Some(method_s), metrics_s: Some(metrics_s) };
+    let timings = StageTimings {
+        data_s: Some(data_s),
+        frames_s: Some(frames_s),
+        ground_truth_s: Some(gt_s),
+        method_s: Some(method_s),
+        metrics_s: Some(metrics_s),
+    };
     let record = RunRecord::new(identity, Metrics { vpr, slam: None }, timings, provenance);
     let committed = dir.commit(record.clone()).map_err(|e| err("results")(&e))?;
     let _ = method.cleanup(&ctx);
     let _ = frame_label;
-    Ok(RunOutcome { dir: committed.path, record })
+    Ok(RunOutcome {
+        dir: committed.path,
+        record,
+    })
+}
+
+/// The frame parameters as the results store labels them (flat, with units in the names).
+fn record_params(p: &FrameParams) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
+    m.insert("generator".into(), "frames".into());
+    match p.mode {
+        FrameMode::TimeWindow { window_ms } => m.insert("window_ms".into(), window_ms.into()),
+        FrameMode::EventCount { events_per_frame } => {
+            m.insert("events_per_frame".into(), events_per_frame.into())
+        }
+    };
+    let (StartOffset::AfterFirstEvent(q) | StartOffset::Absolute(q)) = p.start_offset;
+    m.insert("offset_s".into(), q.seconds().into());
+    if matches!(p.start_offset, StartOffset::Absolute(_)) {
+        m.insert("offset_absolute".into(), true.into());
+    }
+    m.insert(
+        "polarity".into(),
+        match p.polarity {
+            PolarityMode::Split => "split",
+            PolarityMode::Summed => "sum",
+        }
+        .into(),
+    );
+    let hot = match (&p.hot_pixels.list_file, &p.hot_pixels.detect) {
+        (None, None) => "off".to_string(),
+        (Some(_), None) => "list".to_string(),
+        (None, Some(d)) => format!("detect{}", d.max_count_over_median),
+        (Some(_), Some(d)) => format!("list+detect{}", d.max_count_over_median),
+    };
+    m.insert("hot_pixels".into(), hot.into());
+    m.insert("filter_places_sec".into(), p.filter_places_sec.into());
+    m
 }
 
 fn to_vpr(name: &str, r: &MetricsReport, matrix_file: String, gt_file: String) -> VprMetrics {
@@ -393,13 +587,17 @@ fn to_vpr(name: &str, r: &MetricsReport, matrix_file: String, gt_file: String) -
         recall_at_k: r
             .recall_at_k
             .as_ref()
-            .map(|v| v.iter().map(|x| RecallAtK {
+            .map(|v| {
+                v.iter()
+                    .map(|x| RecallAtK {
                         k: x.k as u32,
                         optimistic: x.optimistic,
                         pessimistic: x.pessimistic,
                         hits_optimistic: Some(x.hits_optimistic),
                         hits_pessimistic: Some(x.hits_pessimistic),
-                    }).collect())
+                    })
+                    .collect()
+            })
             .unwrap_or_default(),
         pr_curve: r
             .pr_curve
@@ -409,7 +607,11 @@ fn to_vpr(name: &str, r: &MetricsReport, matrix_file: String, gt_file: String) -
                     .iter()
                     .zip(&c.recall)
                     .enumerate()
-                    .map(|(i, (p, rc))| PrPoint { threshold: i.checked_sub(1).and_then(|j| c.thresholds.get(j)).copied(), precision: *p, recall: *rc })
+                    .map(|(i, (p, rc))| PrPoint {
+                        threshold: i.checked_sub(1).and_then(|j| c.thresholds.get(j)).copied(),
+                        precision: *p,
+                        recall: *rc,
+                    })
                     .collect()
             })
             .unwrap_or_default(),

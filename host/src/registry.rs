@@ -47,7 +47,9 @@ impl std::str::FromStr for Kind {
         match s {
             "baseline" => Ok(Kind::Baseline),
             "dataset" => Ok(Kind::Dataset),
-            _ => Err(format!("unknown plugin kind {s:?}: expected baseline or dataset")),
+            _ => Err(format!(
+                "unknown plugin kind {s:?}: expected baseline or dataset"
+            )),
         }
     }
 }
@@ -191,7 +193,9 @@ fn suggestion(known: &[String], name: &str) -> String {
     }
     let nearest = known.iter().min_by_key(|k| edit_distance(k, name));
     match nearest {
-        Some(n) if edit_distance(n, name) <= 3 => format!(" (did you mean {n:?}? known: {})", known.join(", ")),
+        Some(n) if edit_distance(n, name) <= 3 => {
+            format!(" (did you mean {n:?}? known: {})", known.join(", "))
+        }
         _ => format!(" (known: {})", known.join(", ")),
     }
 }
@@ -228,27 +232,40 @@ impl Registry {
             }
             dir = d.parent();
         }
-        Err(RegistryError::NotFound { searched: start.to_path_buf() })
+        Err(RegistryError::NotFound {
+            searched: start.to_path_buf(),
+        })
     }
 
     /// Reads a registry file.
     pub fn load(path: &Path) -> Result<Self, RegistryError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RegistryError::Io { path: path.to_path_buf(), source: e })?;
-        let root = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        let text = std::fs::read_to_string(path).map_err(|e| RegistryError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        let root = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
         let root = root.canonicalize().unwrap_or(root);
         Self::parse(&text, path, &root)
     }
 
     /// Parses registry text (`path` and `root` for messages and relative paths).
     pub fn parse(text: &str, path: &Path, root: &Path) -> Result<Self, RegistryError> {
-        let value: toml::Table = toml::from_str(text)
-            .map_err(|e| RegistryError::Syntax { path: path.to_path_buf(), message: e.to_string() })?;
+        let value: toml::Table = toml::from_str(text).map_err(|e| RegistryError::Syntax {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let mut entries = Vec::new();
         let mut bad = Vec::new();
         for key in value.keys() {
             if key != "plugin" {
-                bad.push(BadEntry { index: 0, name: None, reason: format!("unknown top-level key {key:?} (expected [[plugin]] tables)") });
+                bad.push(BadEntry {
+                    index: 0,
+                    name: None,
+                    reason: format!("unknown top-level key {key:?} (expected [[plugin]] tables)"),
+                });
             }
         }
         let list = match value.get("plugin") {
@@ -263,27 +280,58 @@ impl Registry {
         };
         for (i, item) in list.into_iter().enumerate() {
             let index = i + 1;
-            let name = item.get("name").and_then(|v| v.as_str()).map(str::to_string);
+            let name = item
+                .get("name")
+                .and_then(|v| v.as_str())
+                .map(str::to_string);
             match item.try_into::<RawEntry>() {
-                Err(e) => bad.push(BadEntry { index, name, reason: e.message().to_string() }),
+                Err(e) => bad.push(BadEntry {
+                    index,
+                    name,
+                    reason: e.message().to_string(),
+                }),
                 Ok(raw) => match Self::resolve(raw, root) {
                     Ok(entry) => {
-                        if entries.iter().any(|e: &Entry| e.name == entry.name && e.kind == entry.kind) {
-                            bad.push(BadEntry { index, name: Some(entry.name.clone()), reason: format!("duplicate {} name", entry.kind) });
+                        if entries
+                            .iter()
+                            .any(|e: &Entry| e.name == entry.name && e.kind == entry.kind)
+                        {
+                            bad.push(BadEntry {
+                                index,
+                                name: Some(entry.name.clone()),
+                                reason: format!("duplicate {} name", entry.kind),
+                            });
                         } else {
                             entries.push(entry);
                         }
                     }
-                    Err(reason) => bad.push(BadEntry { index, name, reason }),
+                    Err(reason) => bad.push(BadEntry {
+                        index,
+                        name,
+                        reason,
+                    }),
                 },
             }
         }
-        Ok(Self { path: path.to_path_buf(), root: root.to_path_buf(), entries, bad })
+        Ok(Self {
+            path: path.to_path_buf(),
+            root: root.to_path_buf(),
+            entries,
+            bad,
+        })
     }
 
     fn resolve(raw: RawEntry, root: &Path) -> Result<Entry, String> {
-        if raw.name.is_empty() || !raw.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(format!("name {:?} must be non-empty and use only letters, digits and _", raw.name));
+        if raw.name.is_empty()
+            || !raw
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        {
+            return Err(format!(
+                "name {:?} must be non-empty and use only letters, digits and _",
+                raw.name
+            ));
         }
         let source = match (raw.path, raw.git, raw.rev) {
             (Some(p), None, None) => Source::Path(root.join(p)),
@@ -295,35 +343,62 @@ impl Registry {
             }
             (None, Some(_), None) => return Err("a git plugin needs `rev = \"<commit>\"`".into()),
             (Some(_), Some(_), _) => return Err("give either `path` or `git`, not both".into()),
-            _ => return Err("missing source: give `path = \"plugins/...\"` or `git = URL` with `rev`".into()),
+            _ => {
+                return Err(
+                    "missing source: give `path = \"plugins/...\"` or `git = URL` with `rev`"
+                        .into(),
+                )
+            }
         };
-        Ok(Entry { name: raw.name, kind: raw.kind, source, crate_name: raw.crate_name })
+        Ok(Entry {
+            name: raw.name,
+            kind: raw.kind,
+            source,
+            crate_name: raw.crate_name,
+        })
     }
 
     /// The entry `name` of `kind`.
     pub fn find(&self, kind: Kind, name: &str) -> Result<&Entry, RegistryError> {
-        if let Some(e) = self.entries.iter().find(|e| e.kind == kind && e.name == name) {
+        if let Some(e) = self
+            .entries
+            .iter()
+            .find(|e| e.kind == kind && e.name == name)
+        {
             return Ok(e);
         }
         if let Some(e) = self.entries.iter().find(|e| e.name == name) {
-            return Err(RegistryError::WrongKind { name: name.into(), expected: kind, actual: e.kind, path: self.path.clone() });
+            return Err(RegistryError::WrongKind {
+                name: name.into(),
+                expected: kind,
+                actual: e.kind,
+                path: self.path.clone(),
+            });
         }
         Err(RegistryError::Unknown {
             kind: kind.as_str().into(),
             name: name.into(),
             path: self.path.clone(),
-            known: self.entries.iter().filter(|e| e.kind == kind).map(|e| e.name.clone()).collect(),
+            known: self
+                .entries
+                .iter()
+                .filter(|e| e.kind == kind)
+                .map(|e| e.name.clone())
+                .collect(),
         })
     }
 
     /// The entry called `name`, whatever its kind.
     pub fn find_any(&self, name: &str) -> Result<&Entry, RegistryError> {
-        self.entries.iter().find(|e| e.name == name).ok_or_else(|| RegistryError::Unknown {
-            kind: "plugin".into(),
-            name: name.into(),
-            path: self.path.clone(),
-            known: self.entries.iter().map(|e| e.name.clone()).collect(),
-        })
+        self.entries
+            .iter()
+            .find(|e| e.name == name)
+            .ok_or_else(|| RegistryError::Unknown {
+                kind: "plugin".into(),
+                name: name.into(),
+                path: self.path.clone(),
+                known: self.entries.iter().map(|e| e.name.clone()).collect(),
+            })
     }
 }
 
@@ -356,17 +431,24 @@ crate = "eventlab-dataset-community"
         assert_eq!(r.entries.len(), 2);
         assert_eq!(r.bad.len(), 1);
         assert!(r.bad[0].reason.contains("missing source"));
-        assert_eq!(r.entries[0].source, Source::Path(PathBuf::from("/w/plugins/baselines/sad")));
+        assert_eq!(
+            r.entries[0].source,
+            Source::Path(PathBuf::from("/w/plugins/baselines/sad"))
+        );
         assert_eq!(r.entries[0].lib_stem(), "eventlab_baseline_sad");
         let err = r.find(Kind::Baseline, "sda").unwrap_err().to_string();
         assert!(err.contains("did you mean \"sad\""), "{err}");
         let err = r.find(Kind::Baseline, "community").unwrap_err().to_string();
-        assert!(err.contains("registered in registry.toml as a dataset"), "{err}");
+        assert!(
+            err.contains("registered in registry.toml as a dataset"),
+            "{err}"
+        );
     }
 
     #[test]
     fn git_needs_exact_commit() {
-        let text = "[[plugin]]\nname='x'\nkind='baseline'\ngit='file:///r'\nrev='main'\ncrate='c'\n";
+        let text =
+            "[[plugin]]\nname='x'\nkind='baseline'\ngit='file:///r'\nrev='main'\ncrate='c'\n";
         let r = Registry::parse(text, Path::new("r.toml"), Path::new("/")).unwrap();
         assert!(r.bad[0].reason.contains("commit hash"));
     }

@@ -79,13 +79,25 @@ fn valid_name(name: &str) -> bool {
 fn substitute(text: &str, kind: Kind, name: &str) -> String {
     let k = kind.as_str();
     let kind_camel = camel(k);
-    text.replace(&format!("eventlab-{k}-template"), &format!("eventlab-{k}-{}", name.replace('_', "-")))
-        .replace(&format!("eventlab_{k}_template"), &format!("eventlab_{k}_{name}"))
-        .replace(&format!("Template{kind_camel}"), &format!("{}{kind_camel}", camel(name)))
-        .replace("\"../template.yaml\"", &format!("\"../{name}.yaml\""))
-        .replace("name: \"template\"", &format!("name: \"{name}\""))
-        .replace("path = \"../../sdk/", "path = \"../../../sdk/")
-        .replace("# Default parameters of the template", &format!("# Default parameters of the {name}"))
+    text.replace(
+        &format!("eventlab-{k}-template"),
+        &format!("eventlab-{k}-{}", name.replace('_', "-")),
+    )
+    .replace(
+        &format!("eventlab_{k}_template"),
+        &format!("eventlab_{k}_{name}"),
+    )
+    .replace(
+        &format!("Template{kind_camel}"),
+        &format!("{}{kind_camel}", camel(name)),
+    )
+    .replace("\"../template.yaml\"", &format!("\"../{name}.yaml\""))
+    .replace("name: \"template\"", &format!("name: \"{name}\""))
+    .replace("path = \"../../sdk/", "path = \"../../../sdk/")
+    .replace(
+        "# Default parameters of the template",
+        &format!("# Default parameters of the {name}"),
+    )
 }
 
 fn copy_tree(src: &Path, dst: &Path, kind: Kind, name: &str) -> Result<(), ScaffoldError> {
@@ -101,7 +113,11 @@ fn copy_tree(src: &Path, dst: &Path, kind: Kind, name: &str) -> Result<(), Scaff
             continue;
         }
         let from = entry.path();
-        let to_name = if file_name == "template.yaml" { format!("{name}.yaml") } else { file_name };
+        let to_name = if file_name == "template.yaml" {
+            format!("{name}.yaml")
+        } else {
+            file_name
+        };
         let to = dst.join(to_name);
         if from.is_dir() {
             copy_tree(&from, &to, kind, name)?;
@@ -114,29 +130,48 @@ fn copy_tree(src: &Path, dst: &Path, kind: Kind, name: &str) -> Result<(), Scaff
 }
 
 /// Creates `plugins/<kind>s/<name>` from the template and registers it.
-pub fn new_plugin(registry: &Registry, kind: Kind, name: &str) -> Result<Scaffolded, ScaffoldError> {
+pub fn new_plugin(
+    registry: &Registry,
+    kind: Kind,
+    name: &str,
+) -> Result<Scaffolded, ScaffoldError> {
     if !valid_name(name) {
         return Err(ScaffoldError::BadName { name: name.into() });
     }
     if let Some(e) = registry.entries.iter().find(|e| e.name == name) {
-        return Err(ScaffoldError::Exists { name: name.into(), where_: format!("{} in {}", e.kind, registry.path.display()) });
+        return Err(ScaffoldError::Exists {
+            name: name.into(),
+            where_: format!("{} in {}", e.kind, registry.path.display()),
+        });
     }
     let root = &registry.root;
     let template = root.join("templates").join(kind.as_str());
     if !template.join("Cargo.toml").is_file() {
-        return Err(ScaffoldError::NoTemplate { kind, path: template });
+        return Err(ScaffoldError::NoTemplate {
+            kind,
+            path: template,
+        });
     }
     let rel = format!("plugins/{}/{name}", kind.folder());
     let dir = root.join(&rel);
     if dir.exists() {
-        return Err(ScaffoldError::Exists { name: name.into(), where_: dir.display().to_string() });
+        return Err(ScaffoldError::Exists {
+            name: name.into(),
+            where_: dir.display().to_string(),
+        });
     }
     let parent = dir.parent().unwrap_or(root);
-    std::fs::create_dir_all(parent).map_err(|e| ScaffoldError::Io { path: parent.into(), source: e })?;
+    std::fs::create_dir_all(parent).map_err(|e| ScaffoldError::Io {
+        path: parent.into(),
+        source: e,
+    })?;
     let staging = tempfile::Builder::new()
         .prefix(&format!(".new-{name}-"))
         .tempdir_in(parent)
-        .map_err(|e| ScaffoldError::Io { path: parent.into(), source: e })?;
+        .map_err(|e| ScaffoldError::Io {
+            path: parent.into(),
+            source: e,
+        })?;
     copy_tree(&template, staging.path(), kind, name)?;
     let crate_name = format!("eventlab-{}-{}", kind.as_str(), name.replace('_', "-"));
     let entry = format!(
@@ -144,17 +179,30 @@ pub fn new_plugin(registry: &Registry, kind: Kind, name: &str) -> Result<Scaffol
         kind.as_str()
     );
     let staged = staging.keep();
-    std::fs::rename(&staged, &dir).map_err(|e| ScaffoldError::Io { path: dir.clone(), source: e })?;
-    let mut text = std::fs::read_to_string(&registry.path).map_err(|e| ScaffoldError::Io { path: registry.path.clone(), source: e })?;
+    std::fs::rename(&staged, &dir).map_err(|e| ScaffoldError::Io {
+        path: dir.clone(),
+        source: e,
+    })?;
+    let mut text = std::fs::read_to_string(&registry.path).map_err(|e| ScaffoldError::Io {
+        path: registry.path.clone(),
+        source: e,
+    })?;
     if !text.ends_with('\n') {
         text.push('\n');
     }
     text.push_str(&entry);
     if let Err(e) = eventlab_core::atomic::write_bytes(&registry.path, text.as_bytes()) {
         let _ = std::fs::remove_dir_all(&dir);
-        return Err(ScaffoldError::Io { path: registry.path.clone(), source: e.source });
+        return Err(ScaffoldError::Io {
+            path: registry.path.clone(),
+            source: e.source,
+        });
     }
-    Ok(Scaffolded { dir, crate_name, registry_entry: entry.trim().to_string() })
+    Ok(Scaffolded {
+        dir,
+        crate_name,
+        registry_entry: entry.trim().to_string(),
+    })
 }
 
 #[cfg(test)]
@@ -170,6 +218,11 @@ mod tests {
         assert!(s.contains("struct MyMethodBaseline"));
         assert!(s.contains("\"../my_method.yaml\""));
         assert!(s.contains("name: \"my_method\""));
-        assert!(!valid_name("Foo") && !valid_name("1x") && !valid_name("template") && valid_name("foo_2"));
+        assert!(
+            !valid_name("Foo")
+                && !valid_name("1x")
+                && !valid_name("template")
+                && valid_name("foo_2")
+        );
     }
 }

@@ -14,8 +14,10 @@ pub struct YamlError {
 
 /// Parses YAML text into a JSON value (the form params cross the plugin boundary in).
 pub fn to_json(text: &str, origin: &Path) -> Result<serde_json::Value, YamlError> {
-    let v: serde_json::Value = serde_saphyr::from_str(text)
-        .map_err(|e| YamlError { path: origin.to_path_buf(), message: e.to_string() })?;
+    let v: serde_json::Value = serde_saphyr::from_str(text).map_err(|e| YamlError {
+        path: origin.to_path_buf(),
+        message: e.to_string(),
+    })?;
     Ok(match v {
         serde_json::Value::Null => serde_json::Value::Object(Default::default()),
         other => other,
@@ -44,7 +46,9 @@ mod tests {
         let b = to_json("b: {c: 3}\n", Path::new("y.yaml")).unwrap();
         merge(&mut a, &b);
         assert_eq!(a, serde_json::json!({"a": 1, "b": {"c": 3, "d": [1, 2]}}));
-        let err = to_json("a: [1, 2\n", Path::new("bad.yaml")).unwrap_err().to_string();
+        let err = to_json("a: [1, 2\n", Path::new("bad.yaml"))
+            .unwrap_err()
+            .to_string();
         assert!(err.starts_with("bad.yaml:"), "{err}");
     }
 }

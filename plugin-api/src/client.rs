@@ -5,14 +5,14 @@
 //! decodes the reply, turning every failure into a [`PluginCallError`] that names the
 //! plugin and the lifecycle step.
 
-use abi_stable::std_types::{RResult, RStr};
 use crate::ffi::{BaselineBox, BaselineMod_Ref, DatasetBox, DatasetMod_Ref};
 use crate::types::{
-    DatasetDescription, Execution, MethodOutput, PrepareRequest, PreparedSequence, RunContext, TrackRef,
+    DatasetDescription, Execution, MethodOutput, PrepareRequest, PreparedSequence, RunContext,
+    TrackRef,
 };
 use crate::{PluginError, PluginInfo};
+use abi_stable::std_types::{RResult, RStr};
 use serde::{de::DeserializeOwned, Serialize};
-
 
 /// A call into a plugin that returned an error (or whose reply could not be read).
 #[derive(Debug, Clone, thiserror::Error)]
@@ -41,7 +41,13 @@ impl PluginCallError {
         }
     }
     fn protocol(plugin: &str, stage: &'static str, message: String) -> Self {
-        Self { plugin: plugin.into(), stage, code: "protocol".into(), message, hint: None }
+        Self {
+            plugin: plugin.into(),
+            stage,
+            code: "protocol".into(),
+            message,
+            hint: None,
+        }
     }
     /// Whether the plugin panicked.
     pub fn is_panic(&self) -> bool {
@@ -49,17 +55,39 @@ impl PluginCallError {
     }
 }
 
-fn unwrap<T>(plugin: &str, stage: &'static str, r: RResult<T, PluginError>) -> Result<T, PluginCallError> {
-    r.into_result().map_err(|e| PluginCallError::from_plugin(plugin, stage, e))
+fn unwrap<T>(
+    plugin: &str,
+    stage: &'static str,
+    r: RResult<T, PluginError>,
+) -> Result<T, PluginCallError> {
+    r.into_result()
+        .map_err(|e| PluginCallError::from_plugin(plugin, stage, e))
 }
 
-fn to_json<T: Serialize>(plugin: &str, stage: &'static str, v: &T) -> Result<String, PluginCallError> {
-    serde_json::to_string(v).map_err(|e| PluginCallError::protocol(plugin, stage, format!("cannot encode the request: {e}")))
+fn to_json<T: Serialize>(
+    plugin: &str,
+    stage: &'static str,
+    v: &T,
+) -> Result<String, PluginCallError> {
+    serde_json::to_string(v).map_err(|e| {
+        PluginCallError::protocol(plugin, stage, format!("cannot encode the request: {e}"))
+    })
 }
 
-fn from_json<T: DeserializeOwned>(plugin: &str, stage: &'static str, s: &str) -> Result<T, PluginCallError> {
+fn from_json<T: DeserializeOwned>(
+    plugin: &str,
+    stage: &'static str,
+    s: &str,
+) -> Result<T, PluginCallError> {
     serde_json::from_str(s).map_err(|e| {
-        PluginCallError::protocol(plugin, stage, format!("the plugin's reply does not match plugin-api {}: {e}", crate::API_VERSION))
+        PluginCallError::protocol(
+            plugin,
+            stage,
+            format!(
+                "the plugin's reply does not match plugin-api {}: {e}",
+                crate::API_VERSION
+            ),
+        )
     })
 }
 
@@ -88,12 +116,18 @@ impl BaselineClient {
         self.module.default_params()().into()
     }
     /// Creates an instance from complete params.
-    pub fn instantiate(&self, params: &serde_json::Value) -> Result<BaselineInstance, PluginCallError> {
+    pub fn instantiate(
+        &self,
+        params: &serde_json::Value,
+    ) -> Result<BaselineInstance, PluginCallError> {
         let info = self.info();
         let name = info.name.as_str();
         let json = to_json(name, "new", params)?;
         let obj = unwrap(name, "new", (self.module.new())(RStr::from_str(&json)))?;
-        Ok(BaselineInstance { obj, name: name.to_string() })
+        Ok(BaselineInstance {
+            obj,
+            name: name.to_string(),
+        })
     }
 }
 
@@ -111,12 +145,20 @@ impl BaselineInstance {
     /// Step 1: write the method's inputs.
     pub fn format_data(&mut self, ctx: &RunContext) -> Result<(), PluginCallError> {
         let json = to_json(&self.name, "format_data", ctx)?;
-        unwrap(&self.name, "format_data", self.obj.format_data(RStr::from_str(&json)))
+        unwrap(
+            &self.name,
+            "format_data",
+            self.obj.format_data(RStr::from_str(&json)),
+        )
     }
     /// Step 2: how the method runs.
     pub fn build_execute(&self, ctx: &RunContext) -> Result<Execution, PluginCallError> {
         let json = to_json(&self.name, "build_execute", ctx)?;
-        let out = unwrap(&self.name, "build_execute", self.obj.build_execute(RStr::from_str(&json)))?;
+        let out = unwrap(
+            &self.name,
+            "build_execute",
+            self.obj.build_execute(RStr::from_str(&json)),
+        )?;
         from_json(&self.name, "build_execute", out.as_str())
     }
     /// Step 3 (in-process methods): run.
@@ -127,13 +169,21 @@ impl BaselineInstance {
     /// Step 4: the outputs in standard form.
     pub fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginCallError> {
         let json = to_json(&self.name, "parse_results", ctx)?;
-        let out = unwrap(&self.name, "parse_results", self.obj.parse_results(RStr::from_str(&json)))?;
+        let out = unwrap(
+            &self.name,
+            "parse_results",
+            self.obj.parse_results(RStr::from_str(&json)),
+        )?;
         from_json(&self.name, "parse_results", out.as_str())
     }
     /// Step 5: clean up.
     pub fn cleanup(&mut self, ctx: &RunContext) -> Result<(), PluginCallError> {
         let json = to_json(&self.name, "cleanup", ctx)?;
-        unwrap(&self.name, "cleanup", self.obj.cleanup(RStr::from_str(&json)))
+        unwrap(
+            &self.name,
+            "cleanup",
+            self.obj.cleanup(RStr::from_str(&json)),
+        )
     }
 }
 
@@ -162,12 +212,18 @@ impl DatasetClient {
         self.module.default_params()().into()
     }
     /// Creates an instance from complete params.
-    pub fn instantiate(&self, params: &serde_json::Value) -> Result<DatasetInstance, PluginCallError> {
+    pub fn instantiate(
+        &self,
+        params: &serde_json::Value,
+    ) -> Result<DatasetInstance, PluginCallError> {
         let info = self.info();
         let name = info.name.as_str();
         let json = to_json(name, "new", params)?;
         let obj = unwrap(name, "new", (self.module.new())(RStr::from_str(&json)))?;
-        Ok(DatasetInstance { obj, name: name.to_string() })
+        Ok(DatasetInstance {
+            obj,
+            name: name.to_string(),
+        })
     }
 }
 
@@ -190,13 +246,24 @@ impl DatasetInstance {
     /// Makes a sequence available.
     pub fn prepare(&mut self, req: &PrepareRequest) -> Result<PreparedSequence, PluginCallError> {
         let json = to_json(&self.name, "prepare", req)?;
-        let out = unwrap(&self.name, "prepare", self.obj.prepare(RStr::from_str(&json)))?;
+        let out = unwrap(
+            &self.name,
+            "prepare",
+            self.obj.prepare(RStr::from_str(&json)),
+        )?;
         from_json(&self.name, "prepare", out.as_str())
     }
     /// The sequence's position track.
-    pub fn position_track(&mut self, req: &PrepareRequest) -> Result<Option<TrackRef>, PluginCallError> {
+    pub fn position_track(
+        &mut self,
+        req: &PrepareRequest,
+    ) -> Result<Option<TrackRef>, PluginCallError> {
         let json = to_json(&self.name, "position_track", req)?;
-        let out = unwrap(&self.name, "position_track", self.obj.position_track(RStr::from_str(&json)))?;
+        let out = unwrap(
+            &self.name,
+            "position_track",
+            self.obj.position_track(RStr::from_str(&json)),
+        )?;
         from_json(&self.name, "position_track", out.as_str())
     }
 }

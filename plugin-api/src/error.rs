@@ -69,7 +69,11 @@ pub struct PluginError {
 impl PluginError {
     /// An error with `code` and `message`.
     pub fn new(code: ErrorCode, message: impl Into<String>) -> Self {
-        Self { code, message: RString::from(message.into()), hint: ROption::RNone }
+        Self {
+            code,
+            message: RString::from(message.into()),
+            hint: ROption::RNone,
+        }
     }
     /// Adds a hint.
     pub fn with_hint(mut self, hint: impl Into<String>) -> Self {

@@ -36,11 +36,25 @@ fn plugins_list_shows_missing_and_incompatible_entries() {
     let out = run_eventlab(dir.path(), &["plugins", "list"], &[]);
     let t = text(&out);
     assert!(out.status.success(), "{t}");
-    let line = |name: &str| t.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("no row for {name}:\n{t}")).to_string();
-    assert!(line("sad ").contains("built") || line("sad ").contains("stale"), "{t}");
-    assert!(line("sad ").contains(eventlab_plugin_api::API_VERSION), "{t}");
+    let line = |name: &str| {
+        t.lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("no row for {name}:\n{t}"))
+            .to_string()
+    };
+    assert!(
+        line("sad ").contains("built") || line("sad ").contains("stale"),
+        "{t}"
+    );
+    assert!(
+        line("sad ").contains(eventlab_plugin_api::API_VERSION),
+        "{t}"
+    );
     assert!(line("ghost").ends_with("missing"), "{t}");
-    assert!(line("api_old").contains("incompatible") && line("api_old").contains("0.9.0"), "{t}");
+    assert!(
+        line("api_old").contains("incompatible") && line("api_old").contains("0.9.0"),
+        "{t}"
+    );
     assert!(t.contains("entry 4 (broken): missing source"), "{t}");
 }
 
@@ -53,20 +67,34 @@ fn run_on_the_synthetic_dataset_writes_a_run_directory() {
     let out = run_eventlab(
         &root,
         &[
-            "run", "sad", "synthetic", "day", "night",
-            "--results", results.to_str().unwrap(),
-            "--set", &format!("data_path={}", dir.path().join("data").display()),
-            "--set", "timewindows=[500]",
+            "run",
+            "sad",
+            "synthetic",
+            "day",
+            "night",
+            "--results",
+            results.to_str().unwrap(),
+            "--set",
+            &format!("data_path={}", dir.path().join("data").display()),
+            "--set",
+            "timewindows=[500]",
         ],
         &[("EVENTLAB_CACHE_DIR", cache.to_str().unwrap())],
     );
     let t = text(&out);
     assert!(out.status.success(), "{t}");
     assert!(t.contains("R@1") && t.contains("PR-AUC"), "{t}");
-    let record = find_file(&results, "record.json").unwrap_or_else(|| panic!("no record.json under {}:\n{t}", results.display()));
-    let rec: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let record = find_file(&results, "record.json")
+        .unwrap_or_else(|| panic!("no record.json under {}:\n{t}", results.display()));
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
     assert_eq!(rec["baseline"], "sad");
-    assert!(rec["metrics"]["vpr"][0]["recall_at_k"][0]["optimistic"].as_f64().is_some(), "{rec}");
+    assert!(
+        rec["metrics"]["vpr"][0]["recall_at_k"][0]["optimistic"]
+            .as_f64()
+            .is_some(),
+        "{rec}"
+    );
     assert!(rec["timings"]["frames_s"].as_f64().is_some());
 }
 
@@ -92,7 +120,19 @@ fn unknown_names_and_bad_config_are_clear_errors() {
     assert_eq!(out.status.code(), Some(2), "{t}");
     assert!(t.contains("did you mean \"sad\""), "{t}");
     assert!(!t.contains("panicked"), "{t}");
-    let out = run_eventlab(&root, &["run", "sad", "synthetic", "day", "night", "--set", "timewindow=[5]"], &[]);
+    let out = run_eventlab(
+        &root,
+        &[
+            "run",
+            "sad",
+            "synthetic",
+            "day",
+            "night",
+            "--set",
+            "timewindow=[5]",
+        ],
+        &[],
+    );
     let t = text(&out);
     assert_eq!(out.status.code(), Some(2), "{t}");
     assert!(t.contains("did you mean \"timewindows\""), "{t}");
@@ -105,14 +145,23 @@ fn new_plugins_build_and_conform_in_a_scratch_copy() {
     let root = workspace_root();
     let scratch = tempfile::tempdir().unwrap();
     copy_tree(&root, scratch.path());
-    let target = eventlab_tests::profile_dir().parent().unwrap().to_path_buf();
+    let target = eventlab_tests::profile_dir()
+        .parent()
+        .unwrap()
+        .to_path_buf();
     for (kind, name) in [("baseline", "foo"), ("dataset", "bar")] {
         let out = run_eventlab(scratch.path(), &["new-plugin", kind, name], &[]);
         assert!(out.status.success(), "{}", text(&out));
         let out = run_eventlab(
             scratch.path(),
             &["test-plugin", name],
-            &[("EVENTLAB_NO_BUILD", "0"), ("EVENTLAB_PLUGIN_DIR", target.join("debug").to_str().unwrap())],
+            &[
+                ("EVENTLAB_NO_BUILD", "0"),
+                (
+                    "EVENTLAB_PLUGIN_DIR",
+                    target.join("debug").to_str().unwrap(),
+                ),
+            ],
         );
         let t = text(&out);
         assert!(out.status.success(), "test-plugin {name} failed:\n{t}");

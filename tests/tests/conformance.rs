@@ -9,7 +9,10 @@ fn every_registry_entry_conforms_through_dlopen() {
     let root = eventlab_tests::workspace_root();
     let mut resolver = Resolver::discover(&root).unwrap_or_else(|e| panic!("{e}"));
     resolver.build_on_demand = false;
-    resolver.layout.target_dir = eventlab_tests::profile_dir().parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    resolver.layout.target_dir = eventlab_tests::profile_dir()
+        .parent()
+        .map(|p| p.to_path_buf())
+        .unwrap_or_default();
     let filter = std::env::var("EVENTLAB_CONFORMANCE_FILTER").ok();
     let mut failures = Vec::new();
     let mut ran = 0;
@@ -28,10 +31,19 @@ fn every_registry_entry_conforms_through_dlopen() {
                     let _ = d;
                     // Datasets whose sequences all need downloads are covered by their own
                     // tests with loopback stand-ins; here they must at least load and describe.
-                    eventlab_plugin_testkit::dataset::run_suite(p.client, &Default::default(), filter.as_deref())
-                        .into_iter()
-                        .filter(|r| !(r.outcome.as_ref().err().is_some_and(|e| e.contains("give Inputs.raw_root"))))
-                        .collect()
+                    eventlab_plugin_testkit::dataset::run_suite(
+                        p.client,
+                        &Default::default(),
+                        filter.as_deref(),
+                    )
+                    .into_iter()
+                    .filter(|r| {
+                        !(r.outcome
+                            .as_ref()
+                            .err()
+                            .is_some_and(|e| e.contains("give Inputs.raw_root")))
+                    })
+                    .collect()
                 }
                 Err(e) => {
                     failures.push(format!("{}: {e}", entry.name));
@@ -48,5 +60,9 @@ fn every_registry_entry_conforms_through_dlopen() {
         }
     }
     assert!(ran > 0, "no conformance case ran");
-    assert!(failures.is_empty(), "conformance failures:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "conformance failures:\n{}",
+        failures.join("\n")
+    );
 }

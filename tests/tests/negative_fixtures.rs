@@ -7,43 +7,73 @@ const FIX: &str = "cargo build -p <crate>";
 
 fn one_sentence(msg: &str) {
     assert!(!msg.contains('\n'), "error is not one line: {msg}");
-    assert!(!msg.contains("panicked at") && !msg.contains("backtrace"), "error leaks a panic banner: {msg}");
+    assert!(
+        !msg.contains("panicked at") && !msg.contains("backtrace"),
+        "error leaks a panic banner: {msg}"
+    );
 }
 
 #[test]
 fn not_a_plugin_is_refused() {
     let lib = library("eventlab_fixture_not_a_plugin");
-    let err = load_baseline("not_a_plugin", &lib, FIX).err().expect("must fail");
+    let err = load_baseline("not_a_plugin", &lib, FIX)
+        .err()
+        .expect("must fail");
     assert!(matches!(err, LoadError::NotAPlugin { .. }), "{err:?}");
     let msg = err.to_string();
     one_sentence(&msg);
-    assert!(msg.contains("not an eventlab plugin") && msg.contains(&lib.display().to_string()) && msg.contains(FIX), "{msg}");
+    assert!(
+        msg.contains("not an eventlab plugin")
+            && msg.contains(&lib.display().to_string())
+            && msg.contains(FIX),
+        "{msg}"
+    );
 }
 
 #[test]
 fn older_api_version_is_refused_with_both_versions() {
     let lib = library("eventlab_fixture_api_old");
-    let err = load_baseline("api_old", &lib, FIX).err().expect("must fail");
+    let err = load_baseline("api_old", &lib, FIX)
+        .err()
+        .expect("must fail");
     let msg = err.to_string();
     one_sentence(&msg);
-    assert!(matches!(err, LoadError::IncompatibleVersion { .. }), "{err:?}");
-    assert!(msg.contains("0.9.0") && msg.contains(eventlab_plugin_api::API_VERSION) && msg.contains(FIX), "{msg}");
+    assert!(
+        matches!(err, LoadError::IncompatibleVersion { .. }),
+        "{err:?}"
+    );
+    assert!(
+        msg.contains("0.9.0")
+            && msg.contains(eventlab_plugin_api::API_VERSION)
+            && msg.contains(FIX),
+        "{msg}"
+    );
 }
 
 #[test]
 fn incompatible_layout_is_refused() {
     let lib = library("eventlab_fixture_api_layout");
-    let err = load_baseline("api_layout", &lib, FIX).err().expect("must fail");
+    let err = load_baseline("api_layout", &lib, FIX)
+        .err()
+        .expect("must fail");
     let msg = err.to_string();
     one_sentence(&msg);
-    assert!(matches!(err, LoadError::IncompatibleLayout { .. }), "{err:?}");
-    assert!(msg.contains("incompatible plugin-api layout") && msg.contains(FIX), "{msg}");
+    assert!(
+        matches!(err, LoadError::IncompatibleLayout { .. }),
+        "{err:?}"
+    );
+    assert!(
+        msg.contains("incompatible plugin-api layout") && msg.contains(FIX),
+        "{msg}"
+    );
 }
 
 #[test]
 fn panicking_initialiser_is_an_error() {
     let lib = library("eventlab_fixture_init_panics");
-    let err = load_baseline("init_panics", &lib, FIX).err().expect("must fail");
+    let err = load_baseline("init_panics", &lib, FIX)
+        .err()
+        .expect("must fail");
     let msg = err.to_string();
     one_sentence(&msg);
     assert!(matches!(err, LoadError::InitFailed { .. }), "{err:?}");
@@ -54,7 +84,10 @@ fn panicking_initialiser_is_an_error() {
 fn panicking_method_is_an_error_and_the_host_survives() {
     let lib = library("eventlab_fixture_method_panics");
     let plugin = load_baseline("method_panics", &lib, FIX).unwrap_or_else(|e| panic!("{e}"));
-    let mut b = plugin.client.instantiate(&serde_json::json!({})).unwrap_or_else(|e| panic!("{e}"));
+    let mut b = plugin
+        .client
+        .instantiate(&serde_json::json!({}))
+        .unwrap_or_else(|e| panic!("{e}"));
     let dir = tempfile::tempdir().unwrap();
     let traverse = eventlab_plugin_api::types::TraverseInput {
         sequence: "s".into(),
@@ -80,7 +113,11 @@ fn panicking_method_is_an_error_and_the_host_survives() {
     assert!(err.is_panic(), "{err}");
     let msg = err.to_string();
     one_sentence(&msg);
-    assert!(msg.contains("index 3 out of bounds on purpose") && msg.contains("plugin method_panics failed in run"), "{msg}");
+    assert!(
+        msg.contains("index 3 out of bounds on purpose")
+            && msg.contains("plugin method_panics failed in run"),
+        "{msg}"
+    );
     // The host is alive and the instance still answers.
     b.cleanup(&ctx).unwrap_or_else(|e| panic!("{e}"));
 }
@@ -99,6 +136,13 @@ fn cli_reports_fixture_failures_in_one_line_with_nonzero_exit() {
     let out = eventlab_tests::run_eventlab(dir.path(), &["plugins", "check"], &[]);
     let t = eventlab_tests::text(&out);
     assert_eq!(out.status.code(), Some(1), "{t}");
-    assert_eq!(t.lines().filter(|l| l.starts_with("FAILED")).count(), 3, "{t}");
-    assert!(!t.contains("panicked at") && !t.contains("RUST_BACKTRACE"), "{t}");
+    assert_eq!(
+        t.lines().filter(|l| l.starts_with("FAILED")).count(),
+        3,
+        "{t}"
+    );
+    assert!(
+        !t.contains("panicked at") && !t.contains("RUST_BACKTRACE"),
+        "{t}"
+    );
 }

@@ -48,11 +48,18 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
                 println!("{info}");
             }
         }
-        Action::Convert { input, output, sensor, topic } => {
+        Action::Convert {
+            input,
+            output,
+            sensor,
+            topic,
+        } => {
             let sensor = match sensor {
                 None => None,
                 Some(s) => {
-                    let (w, h) = s.split_once('x').ok_or_else(|| anyhow::anyhow!("--sensor {s:?} is not WIDTHxHEIGHT"))?;
+                    let (w, h) = s
+                        .split_once('x')
+                        .ok_or_else(|| anyhow::anyhow!("--sensor {s:?} is not WIDTHxHEIGHT"))?;
                     Some(eventlab_core::SensorSize::new(w.parse()?, h.parse()?))
                 }
             };

@@ -19,7 +19,8 @@ pub struct Args {
 
 /// Runs it.
 pub fn exec(args: Args) -> anyhow::Result<i32> {
-    let report = eventlab_metrics::metrics_command(&args.matrix, &args.ground_truth, args.kind, &args.k)?;
+    let report =
+        eventlab_metrics::metrics_command(&args.matrix, &args.ground_truth, args.kind, &args.k)?;
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(0)
 }

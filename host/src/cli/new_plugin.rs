@@ -16,7 +16,15 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
     let registry = super::registry()?;
     let made = eventlab_host::scaffold::new_plugin(&registry, args.kind, &args.name)?;
     println!("created {} ({})", made.dir.display(), made.crate_name);
-    println!("registered in {}:\n{}", registry.path.display(), made.registry_entry);
-    println!("next: grep -rn FIXME {} ; eventlab test-plugin {}", made.dir.display(), args.name);
+    println!(
+        "registered in {}:\n{}",
+        registry.path.display(),
+        made.registry_entry
+    );
+    println!(
+        "next: grep -rn FIXME {} ; eventlab test-plugin {}",
+        made.dir.display(),
+        args.name
+    );
     Ok(0)
 }

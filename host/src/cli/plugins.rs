@@ -62,7 +62,10 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
     }
 }
 
-fn selected<'a>(r: &'a Resolver, names: &[String]) -> anyhow::Result<Vec<&'a eventlab_host::registry::Entry>> {
+fn selected<'a>(
+    r: &'a Resolver,
+    names: &[String],
+) -> anyhow::Result<Vec<&'a eventlab_host::registry::Entry>> {
     if names.is_empty() {
         return Ok(r.registry.entries.iter().collect());
     }
@@ -83,13 +86,26 @@ fn list(r: &Resolver, format: Format) -> anyhow::Result<i32> {
             let mut table: Vec<[String; 6]> = rows
                 .iter()
                 .map(|row| {
-                    let (v, api) = row.meta.as_ref().map(|m| (m.version.clone(), m.api_version.clone())).unwrap_or(("-".into(), "-".into()));
+                    let (v, api) = row
+                        .meta
+                        .as_ref()
+                        .map(|m| (m.version.clone(), m.api_version.clone()))
+                        .unwrap_or(("-".into(), "-".into()));
                     let status = match &row.status {
                         Status::Incompatible { reason } => format!("incompatible: {reason}"),
-                        Status::Stale { newer_source } => format!("stale (newer: {})", newer_source.display()),
+                        Status::Stale { newer_source } => {
+                            format!("stale (newer: {})", newer_source.display())
+                        }
                         s => s.to_string(),
                     };
-                    [row.name.clone(), row.kind.to_string(), v, api, row.source.clone(), status]
+                    [
+                        row.name.clone(),
+                        row.kind.to_string(),
+                        v,
+                        api,
+                        row.source.clone(),
+                        status,
+                    ]
                 })
                 .collect();
             table.insert(0, header.map(String::from));
@@ -101,7 +117,9 @@ fn list(r: &Resolver, format: Format) -> anyhow::Result<i32> {
                     }
                 }
             } else {
-                let widths: Vec<usize> = (0..5).map(|c| table.iter().map(|r| r[c].len()).max().unwrap_or(0)).collect();
+                let widths: Vec<usize> = (0..5)
+                    .map(|c| table.iter().map(|r| r[c].len()).max().unwrap_or(0))
+                    .collect();
                 for row in &table {
                     let mut line = String::new();
                     for c in 0..5 {
@@ -118,7 +136,10 @@ fn list(r: &Resolver, format: Format) -> anyhow::Result<i32> {
             "warning: {} entry {}{}: {}",
             r.registry.path.display(),
             bad.index,
-            bad.name.as_ref().map(|n| format!(" ({n})")).unwrap_or_default(),
+            bad.name
+                .as_ref()
+                .map(|n| format!(" ({n})"))
+                .unwrap_or_default(),
             bad.reason
         );
     }
@@ -133,7 +154,10 @@ fn check(r: &Resolver, names: &[String]) -> anyhow::Result<i32> {
             eventlab_host::registry::Kind::Dataset => r.open_dataset(&entry.name).map(|p| p.meta),
         };
         match result {
-            Ok(m) => println!("ok      {} {} {} (plugin-api {})", entry.kind, m.name, m.version, m.api_version),
+            Ok(m) => println!(
+                "ok      {} {} {} (plugin-api {})",
+                entry.kind, m.name, m.version, m.api_version
+            ),
             Err(e) => {
                 failed += 1;
                 println!("FAILED  {} {}: {e}", entry.kind, entry.name);
@@ -163,6 +187,9 @@ fn schema(r: &Resolver, name: &str) -> anyhow::Result<i32> {
             (p.params_schema(), p.default_params_yaml())
         }
     };
-    println!("# defaults ({name}.yaml)\n{defaults}\n# JSON Schema\n{}", serde_json::to_string_pretty(&schema)?);
+    println!(
+        "# defaults ({name}.yaml)\n{defaults}\n# JSON Schema\n{}",
+        serde_json::to_string_pretty(&schema)?
+    );
     Ok(0)
 }

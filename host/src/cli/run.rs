@@ -33,13 +33,22 @@ pub struct Args {
 
 /// Runs it.
 pub fn exec(args: Args) -> anyhow::Result<i32> {
-    let config_path = args.config.clone().or_else(|| Some(PathBuf::from("config.yaml")).filter(|p| p.is_file()));
+    let config_path = args
+        .config
+        .clone()
+        .or_else(|| Some(PathBuf::from("config.yaml")).filter(|p| p.is_file()));
     let mut config = Config::load(config_path.as_deref(), &args.sets)?;
     if let Some(r) = args.results {
         config.results_path = r;
     }
     let resolver = Resolver::discover(&std::env::current_dir()?)?;
-    let req = RunRequest { baseline: args.baseline, dataset: args.dataset, reference: args.reference, query: args.query, config };
+    let req = RunRequest {
+        baseline: args.baseline,
+        dataset: args.dataset,
+        reference: args.reference,
+        query: args.query,
+        config,
+    };
     let outcomes = pipeline::run(&resolver, &req)?;
     for o in &outcomes {
         if args.json {
@@ -47,11 +56,32 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
             continue;
         }
         let id = &o.record.identity;
-        println!("{} on {} ({} vs {}), frames {}", id.method_label(), id.dataset, id.reference, id.query, id.frames.label);
-        println!("  {:<8} {:>9} {:>9} {:>9} {:>9}", "matrix", "R@1", "R@5", "R@10", "PR-AUC");
+        println!(
+            "{} on {} ({} vs {}), frames {}",
+            id.method_label(),
+            id.dataset,
+            id.reference,
+            id.query,
+            id.frames.label
+        );
+        println!(
+            "  {:<8} {:>9} {:>9} {:>9} {:>9}",
+            "matrix", "R@1", "R@5", "R@10", "PR-AUC"
+        );
         for m in &o.record.metrics.vpr {
-            let r = |k: u32| m.recall(k).map(|r| format!("{:.4}", r.optimistic)).unwrap_or_else(|| "-".into());
-            println!("  {:<8} {:>9} {:>9} {:>9} {:>9.4}", m.matrix, r(1), r(5), r(10), m.pr_auc);
+            let r = |k: u32| {
+                m.recall(k)
+                    .map(|r| format!("{:.4}", r.optimistic))
+                    .unwrap_or_else(|| "-".into())
+            };
+            println!(
+                "  {:<8} {:>9} {:>9} {:>9} {:>9.4}",
+                m.matrix,
+                r(1),
+                r(5),
+                r(10),
+                m.pr_auc
+            );
         }
         let t = &o.record.timings;
         let s = |v: Option<f64>| v.map(|x| format!("{x:.2}s")).unwrap_or_else(|| "-".into());

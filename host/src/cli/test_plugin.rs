@@ -24,7 +24,11 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
         }
         Kind::Dataset => {
             let p = resolver.open_dataset(&args.name)?;
-            eventlab_plugin_testkit::dataset::run_suite(p.client, &Default::default(), args.filter.as_deref())
+            eventlab_plugin_testkit::dataset::run_suite(
+                p.client,
+                &Default::default(),
+                args.filter.as_deref(),
+            )
         }
     };
     let failed = results.iter().filter(|r| !r.passed()).count();
@@ -32,5 +36,9 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
         println!("{r}");
     }
     println!("{} passed, {} failed", results.len() - failed, failed);
-    Ok(if failed == 0 && !results.is_empty() { 0 } else { 1 })
+    Ok(if failed == 0 && !results.is_empty() {
+        0
+    } else {
+        1
+    })
 }

@@ -44,27 +44,46 @@ fn is_hdf5(path: &Path) -> bool {
         .unwrap_or(false)
 }
 
-fn pump<S: EventSource>(mut src: S, input: &Path, output: &Path, opts: &ConvertOptions) -> Result<WriteSummary, ConvertError> {
+fn pump<S: EventSource>(
+    mut src: S,
+    input: &Path,
+    output: &Path,
+    opts: &ConvertOptions,
+) -> Result<WriteSummary, ConvertError> {
     let info = src.info().clone();
-    let sensor = info.sensor.or(opts.sensor).ok_or_else(|| ConvertError::NoSensor { path: input.into() })?;
-    let sha = eventlab_core::cache_key::sha256_file(input).map_err(|e| ConvertError::Input(format!("{}: {e}", input.display())))?;
+    let sensor = info
+        .sensor
+        .or(opts.sensor)
+        .ok_or_else(|| ConvertError::NoSensor { path: input.into() })?;
+    let sha = eventlab_core::cache_key::sha256_file(input)
+        .map_err(|e| ConvertError::Input(format!("{}: {e}", input.display())))?;
     let meta = EventFileMeta {
         time_unit: info.time_unit,
         sensor,
         camera: String::new(),
-        source_file: input.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        source_file: input
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         source_sha256: sha,
     };
     let mut writer = StandardWriter::create(output, &meta)?;
     let mut chunk = EventChunk::default();
-    while src.next_chunk(&mut chunk, 1 << 20).map_err(|e| ConvertError::Input(e.to_string()))? {
+    while src
+        .next_chunk(&mut chunk, 1 << 20)
+        .map_err(|e| ConvertError::Input(e.to_string()))?
+    {
         writer.append(&chunk)?;
     }
     Ok(writer.finish()?)
 }
 
 /// Converts `input` into the standard event file `output`.
-pub fn convert(input: &Path, output: &Path, opts: &ConvertOptions) -> Result<WriteSummary, ConvertError> {
+pub fn convert(
+    input: &Path,
+    output: &Path,
+    opts: &ConvertOptions,
+) -> Result<WriteSummary, ConvertError> {
     if is_hdf5(input) {
         let reader = EventReader::open(input).map_err(|e| ConvertError::Input(e.to_string()))?;
         return pump(reader, input, output, opts);

@@ -11,13 +11,13 @@ use crate::registry::{Entry, Kind, Registry, RegistryError, Source};
 pub enum OpenError {
     /// Registry lookup.
     #[error(transparent)]
-    Registry(#[from] RegistryError),
+    Registry(Box<RegistryError>),
     /// Build.
     #[error(transparent)]
-    Build(#[from] BuildError),
+    Build(Box<BuildError>),
     /// Load.
     #[error(transparent)]
-    Load(#[from] LoadError),
+    Load(Box<LoadError>),
     /// Missing and building is disabled.
     #[error("plugin {name}'s library {path} is {state}, and building on demand is disabled (EVENTLAB_NO_BUILD); build it with `{fix}`")]
     NotBuilt {
@@ -30,6 +30,22 @@ pub enum OpenError {
         /// Build command.
         fix: String,
     },
+}
+
+impl From<RegistryError> for OpenError {
+    fn from(e: RegistryError) -> Self {
+        Self::Registry(Box::new(e))
+    }
+}
+impl From<BuildError> for OpenError {
+    fn from(e: BuildError) -> Self {
+        Self::Build(Box::new(e))
+    }
+}
+impl From<LoadError> for OpenError {
+    fn from(e: LoadError) -> Self {
+        Self::Load(Box::new(e))
+    }
 }
 
 /// How plugins are located and built.
@@ -97,14 +113,22 @@ impl Resolver {
     pub fn discover(start: &std::path::Path) -> Result<Self, RegistryError> {
         let registry = Registry::discover(start)?;
         let layout = BuildLayout::from_env(&registry.root);
-        let build_on_demand = std::env::var_os("EVENTLAB_NO_BUILD").is_none_or(|v| v.is_empty() || v == "0");
-        Ok(Self { registry, layout, build_on_demand })
+        let build_on_demand =
+            std::env::var_os("EVENTLAB_NO_BUILD").is_none_or(|v| v.is_empty() || v == "0");
+        Ok(Self {
+            registry,
+            layout,
+            build_on_demand,
+        })
     }
 
     /// The rebuild command for an entry, as shown in messages.
     pub fn fix_command(&self, entry: &Entry) -> String {
         match &entry.source {
-            Source::Path(_) => self.layout.build_command(entry, &self.registry.root).join(" "),
+            Source::Path(_) => self
+                .layout
+                .build_command(entry, &self.registry.root)
+                .join(" "),
             Source::Git { .. } => format!("eventlab plugins build {}", entry.name),
         }
     }
@@ -146,7 +170,12 @@ impl Resolver {
                 tracing::warn!("plugin {}'s library {} is older than its sources; using it anyway (EVENTLAB_NO_BUILD)", entry.name, lib.display());
                 return Ok(lib);
             }
-            return Err(OpenError::NotBuilt { name: entry.name.clone(), path: lib, state: why, fix: self.fix_command(entry) });
+            return Err(OpenError::NotBuilt {
+                name: entry.name.clone(),
+                path: lib,
+                state: why,
+                fix: self.fix_command(entry),
+            });
         }
         tracing::info!("plugin {}'s library is {why}; building it", entry.name);
         Ok(self.build(entry)?)
@@ -172,15 +201,28 @@ impl Resolver {
         let fix = self.fix_command(entry);
         let (meta, status) = match state {
             LibraryState::Missing => (None, Status::Missing),
-            LibraryState::Stale { newer_source } => {
-                (load_meta(entry, &lib, &fix).ok(), Status::Stale { newer_source })
-            }
+            LibraryState::Stale { newer_source } => (
+                load_meta(entry, &lib, &fix).ok(),
+                Status::Stale { newer_source },
+            ),
             LibraryState::Fresh => match load_meta(entry, &lib, &fix) {
                 Ok(m) => (Some(m), Status::Built),
-                Err(e) => (None, Status::Incompatible { reason: e.to_string() }),
+                Err(e) => (
+                    None,
+                    Status::Incompatible {
+                        reason: e.to_string(),
+                    },
+                ),
             },
         };
-        PluginRow { name: entry.name.clone(), kind: entry.kind, source: entry.source.to_string(), library: lib, meta, status }
+        PluginRow {
+            name: entry.name.clone(),
+            kind: entry.kind,
+            source: entry.source.to_string(),
+            library: lib,
+            meta,
+            status,
+        }
     }
 }
 

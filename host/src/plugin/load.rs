@@ -8,8 +8,8 @@
 use std::path::{Path, PathBuf};
 
 use abi_stable::library::{lib_header_from_path, LibraryError, RootModule};
-use eventlab_plugin_api::ffi::{BaselineMod_Ref, DatasetMod_Ref};
 use eventlab_plugin_api::client::{BaselineClient, DatasetClient};
+use eventlab_plugin_api::ffi::{BaselineMod_Ref, DatasetMod_Ref};
 use eventlab_plugin_api::{PluginInfo, PluginKind};
 
 use crate::registry::Kind;
@@ -161,8 +161,17 @@ pub fn host_api_version() -> &'static str {
     eventlab_plugin_api::API_VERSION
 }
 
-fn map_library_error(name: &str, path: &Path, kind: Kind, fix: &str, err: LibraryError) -> LoadError {
-    tracing::debug!("loader error for plugin {name} at {}: {err}", path.display());
+fn map_library_error(
+    name: &str,
+    path: &Path,
+    kind: Kind,
+    fix: &str,
+    err: LibraryError,
+) -> LoadError {
+    tracing::debug!(
+        "loader error for plugin {name} at {}: {err}",
+        path.display()
+    );
     let host_version = host_api_version().to_string();
     match err {
         LibraryError::OpenError { err, .. } => LoadError::Open {
@@ -171,16 +180,21 @@ fn map_library_error(name: &str, path: &Path, kind: Kind, fix: &str, err: Librar
             reason: first_line(&err.to_string()),
             fix: fix.into(),
         },
-        LibraryError::GetSymbolError { .. } => {
-            LoadError::NotAPlugin { name: name.into(), path: path.into(), kind, fix: fix.into() }
-        }
-        LibraryError::IncompatibleVersionNumber { actual_version, .. } => LoadError::IncompatibleVersion {
+        LibraryError::GetSymbolError { .. } => LoadError::NotAPlugin {
             name: name.into(),
             path: path.into(),
-            plugin_version: actual_version.to_string(),
-            host_version,
+            kind,
             fix: fix.into(),
         },
+        LibraryError::IncompatibleVersionNumber { actual_version, .. } => {
+            LoadError::IncompatibleVersion {
+                name: name.into(),
+                path: path.into(),
+                plugin_version: actual_version.to_string(),
+                host_version,
+                fix: fix.into(),
+            }
+        }
         LibraryError::ParseVersionError(e) => LoadError::IncompatibleVersion {
             name: name.into(),
             path: path.into(),
@@ -191,34 +205,59 @@ fn map_library_error(name: &str, path: &Path, kind: Kind, fix: &str, err: Librar
         LibraryError::RootModule { err, .. } => LoadError::InitFailed {
             name: name.into(),
             path: path.into(),
-            reason: first_line(&err.to_string()).replace("the root module loader panicked", "its root-module constructor panicked"),
+            reason: first_line(&err.to_string()).replace(
+                "the root module loader panicked",
+                "its root-module constructor panicked",
+            ),
         },
-        LibraryError::AbiInstability(_) | LibraryError::InvalidAbiHeader(_) | LibraryError::InvalidCAbi { .. } => {
-            LoadError::IncompatibleLayout {
-                name: name.into(),
-                path: path.into(),
-                plugin_version: host_version.clone(),
-                host_version,
-                fix: fix.into(),
-            }
-        }
+        LibraryError::AbiInstability(_)
+        | LibraryError::InvalidAbiHeader(_)
+        | LibraryError::InvalidCAbi { .. } => LoadError::IncompatibleLayout {
+            name: name.into(),
+            path: path.into(),
+            plugin_version: host_version.clone(),
+            host_version,
+            fix: fix.into(),
+        },
         LibraryError::Many(errs) => match errs.into_iter().next() {
             Some(first) => map_library_error(name, path, kind, fix, first),
-            None => LoadError::InitFailed { name: name.into(), path: path.into(), reason: "unknown loader error".into() },
+            None => LoadError::InitFailed {
+                name: name.into(),
+                path: path.into(),
+                reason: "unknown loader error".into(),
+            },
         },
     }
 }
 
 fn first_line(s: &str) -> String {
-    s.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
+    s.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
-fn check_identity(name: &str, path: &Path, expected: Kind, meta: &PluginMeta) -> Result<(), LoadError> {
+fn check_identity(
+    name: &str,
+    path: &Path,
+    expected: Kind,
+    meta: &PluginMeta,
+) -> Result<(), LoadError> {
     if meta.kind != expected {
-        return Err(LoadError::WrongKind { name: name.into(), path: path.into(), expected, actual: meta.kind });
+        return Err(LoadError::WrongKind {
+            name: name.into(),
+            path: path.into(),
+            expected,
+            actual: meta.kind,
+        });
     }
     if meta.name != name {
-        return Err(LoadError::NameMismatch { name: name.into(), path: path.into(), actual: meta.name.clone() });
+        return Err(LoadError::NameMismatch {
+            name: name.into(),
+            path: path.into(),
+            actual: meta.name.clone(),
+        });
     }
     Ok(())
 }
@@ -232,7 +271,8 @@ fn claimed_version<M: RootModule>(header: &abi_stable::library::LibHeader) -> St
 /// Loads the baseline library at `path`, registered as `name`. `fix` is the command that
 /// rebuilds it (quoted in errors).
 pub fn load_baseline(name: &str, path: &Path, fix: &str) -> Result<LoadedBaseline, LoadError> {
-    let header = lib_header_from_path(path).map_err(|e| map_library_error(name, path, Kind::Baseline, fix, e))?;
+    let header = lib_header_from_path(path)
+        .map_err(|e| map_library_error(name, path, Kind::Baseline, fix, e))?;
     let claimed = claimed_version::<BaselineMod_Ref>(header);
     let module = header.init_root_module::<BaselineMod_Ref>().map_err(|e| {
         let mut err = map_library_error(name, path, Kind::Baseline, fix, e);
@@ -240,18 +280,28 @@ pub fn load_baseline(name: &str, path: &Path, fix: &str) -> Result<LoadedBaselin
             *plugin_version = claimed.clone();
         }
         if is_dataset_library(header) {
-            return LoadError::WrongKind { name: name.into(), path: path.into(), expected: Kind::Baseline, actual: Kind::Dataset };
+            return LoadError::WrongKind {
+                name: name.into(),
+                path: path.into(),
+                expected: Kind::Baseline,
+                actual: Kind::Dataset,
+            };
         }
         err
     })?;
     let meta = PluginMeta::from(module.info()());
     check_identity(name, path, Kind::Baseline, &meta)?;
-    Ok(LoadedBaseline { client: BaselineClient::new(module), meta, path: path.into() })
+    Ok(LoadedBaseline {
+        client: BaselineClient::new(module),
+        meta,
+        path: path.into(),
+    })
 }
 
 /// Loads the dataset library at `path`, registered as `name`.
 pub fn load_dataset(name: &str, path: &Path, fix: &str) -> Result<LoadedDataset, LoadError> {
-    let header = lib_header_from_path(path).map_err(|e| map_library_error(name, path, Kind::Dataset, fix, e))?;
+    let header = lib_header_from_path(path)
+        .map_err(|e| map_library_error(name, path, Kind::Dataset, fix, e))?;
     let claimed = claimed_version::<DatasetMod_Ref>(header);
     let module = header.init_root_module::<DatasetMod_Ref>().map_err(|e| {
         let mut err = map_library_error(name, path, Kind::Dataset, fix, e);
@@ -259,13 +309,22 @@ pub fn load_dataset(name: &str, path: &Path, fix: &str) -> Result<LoadedDataset,
             *plugin_version = claimed.clone();
         }
         if is_baseline_library(header) {
-            return LoadError::WrongKind { name: name.into(), path: path.into(), expected: Kind::Dataset, actual: Kind::Baseline };
+            return LoadError::WrongKind {
+                name: name.into(),
+                path: path.into(),
+                expected: Kind::Dataset,
+                actual: Kind::Baseline,
+            };
         }
         err
     })?;
     let meta = PluginMeta::from(module.info()());
     check_identity(name, path, Kind::Dataset, &meta)?;
-    Ok(LoadedDataset { client: DatasetClient::new(module), meta, path: path.into() })
+    Ok(LoadedDataset {
+        client: DatasetClient::new(module),
+        meta,
+        path: path.into(),
+    })
 }
 
 fn is_dataset_library(header: &abi_stable::library::LibHeader) -> bool {

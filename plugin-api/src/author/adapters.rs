@@ -31,14 +31,17 @@ fn to_json<T: Serialize>(value: &T, what: &str) -> Result<RString, PluginError> 
 
 fn parse_params<P: DeserializeOwned>(json: RStr<'_>, plugin: &str) -> Result<P, PluginError> {
     serde_json::from_str(json.as_str()).map_err(|e| {
-        PluginError::invalid_params(format!("invalid parameters for {plugin}: {e}"))
-            .with_hint(format!("see `eventlab plugins schema {plugin}` for the accepted keys"))
+        PluginError::invalid_params(format!("invalid parameters for {plugin}: {e}")).with_hint(
+            format!("see `eventlab plugins schema {plugin}` for the accepted keys"),
+        )
     })
 }
 
 fn schema_json<P: schemars::JsonSchema>() -> RString {
     let schema = schemars::schema_for!(P);
-    serde_json::to_string(&schema).unwrap_or_else(|_| "{}".to_string()).into()
+    serde_json::to_string(&schema)
+        .unwrap_or_else(|_| "{}".to_string())
+        .into()
 }
 
 // ----- baselines -----
@@ -47,11 +50,16 @@ struct BaselineAdapter<B>(B);
 
 impl<B: Baseline> FfiBaseline for BaselineAdapter<B> {
     fn format_data(&mut self, ctx_json: RStr<'_>) -> RResult<(), PluginError> {
-        guarded(|| self.0.format_data(&parse::<RunContext>(ctx_json, "run context")?))
+        guarded(|| {
+            self.0
+                .format_data(&parse::<RunContext>(ctx_json, "run context")?)
+        })
     }
     fn build_execute(&self, ctx_json: RStr<'_>) -> RResult<RString, PluginError> {
         guarded(|| {
-            let exec = self.0.build_execute(&parse::<RunContext>(ctx_json, "run context")?)?;
+            let exec = self
+                .0
+                .build_execute(&parse::<RunContext>(ctx_json, "run context")?)?;
             to_json(&exec, "execution plan")
         })
     }
@@ -60,12 +68,17 @@ impl<B: Baseline> FfiBaseline for BaselineAdapter<B> {
     }
     fn parse_results(&self, ctx_json: RStr<'_>) -> RResult<RString, PluginError> {
         guarded(|| {
-            let out = self.0.parse_results(&parse::<RunContext>(ctx_json, "run context")?)?;
+            let out = self
+                .0
+                .parse_results(&parse::<RunContext>(ctx_json, "run context")?)?;
             to_json(&out, "method output")
         })
     }
     fn cleanup(&mut self, ctx_json: RStr<'_>) -> RResult<(), PluginError> {
-        guarded(|| self.0.cleanup(&parse::<RunContext>(ctx_json, "run context")?))
+        guarded(|| {
+            self.0
+                .cleanup(&parse::<RunContext>(ctx_json, "run context")?)
+        })
     }
 }
 
@@ -81,11 +94,16 @@ extern "C" fn baseline_schema<B: Baseline>() -> RString {
 extern "C" fn baseline_defaults<B: Baseline>() -> RString {
     RString::from(B::DEFAULT_PARAMS_YAML)
 }
-extern "C" fn baseline_new<B: Baseline>(params_json: RStr<'_>) -> RResult<BaselineBox, PluginError> {
+extern "C" fn baseline_new<B: Baseline>(
+    params_json: RStr<'_>,
+) -> RResult<BaselineBox, PluginError> {
     guarded(|| {
         let params = parse_params::<B::Params>(params_json, B::INFO.name)?;
         let instance = B::new(params)?;
-        Ok(FfiBaseline_TO::from_value(BaselineAdapter(instance), TD_Opaque))
+        Ok(FfiBaseline_TO::from_value(
+            BaselineAdapter(instance),
+            TD_Opaque,
+        ))
     })
 }
 
@@ -138,7 +156,10 @@ extern "C" fn dataset_new<D: Dataset>(params_json: RStr<'_>) -> RResult<DatasetB
     guarded(|| {
         let params = parse_params::<D::Params>(params_json, D::INFO.name)?;
         let instance = D::new(params)?;
-        Ok(FfiDataset_TO::from_value(DatasetAdapter(instance), TD_Opaque))
+        Ok(FfiDataset_TO::from_value(
+            DatasetAdapter(instance),
+            TD_Opaque,
+        ))
     })
 }
 

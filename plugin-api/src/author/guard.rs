@@ -67,8 +67,13 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T, PluginError>) -> RResult<
                 .map(|(f, l)| format!(" at {f}:{l}"))
                 .unwrap_or_default();
             RResult::RErr(
-                PluginError::new(ErrorCode::PANICKED, format!("the plugin panicked{at}: {msg}"))
-                    .with_hint("this is a bug in the plugin; report it to its authors with the run's log"),
+                PluginError::new(
+                    ErrorCode::PANICKED,
+                    format!("the plugin panicked{at}: {msg}"),
+                )
+                .with_hint(
+                    "this is a bug in the plugin; report it to its authors with the run's log",
+                ),
             )
         }
     }

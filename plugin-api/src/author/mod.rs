@@ -63,5 +63,6 @@ pub trait Dataset: Send + Sized + 'static {
     /// `request.raw_dir`). Must be idempotent and reuse earlier conversions.
     fn prepare(&mut self, request: &PrepareRequest) -> Result<PreparedSequence, PluginError>;
     /// The sequence's position track, if it has one.
-    fn position_track(&mut self, request: &PrepareRequest) -> Result<Option<TrackRef>, PluginError>;
+    fn position_track(&mut self, request: &PrepareRequest)
+        -> Result<Option<TrackRef>, PluginError>;
 }

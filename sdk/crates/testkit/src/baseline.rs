@@ -12,10 +12,12 @@ use std::path::{Path, PathBuf};
 use eventlab_core::ScoreMatrix;
 use eventlab_plugin_api::client::{BaselineClient, BaselineInstance};
 use eventlab_plugin_api::ffi::BaselineMod_Ref;
-use eventlab_plugin_api::types::{Execution, MethodOutput, RunContext, TimeUnitName, TraverseInput};
+use eventlab_plugin_api::types::{
+    Execution, MethodOutput, RunContext, TimeUnitName, TraverseInput,
+};
 use eventlab_plugin_api::PluginKind;
 
-use crate::{fixtures, params_from_defaults, run_cases, CaseResult};
+use crate::{fixtures, params_from_defaults, run_cases, Case, CaseResult};
 
 struct Fixture {
     _dir: tempfile::TempDir,
@@ -73,7 +75,12 @@ fn instance(client: &BaselineClient) -> Result<BaselineInstance, String> {
 }
 
 /// Runs the lifecycle once; returns the matrices read back.
-fn lifecycle(client: &BaselineClient, fx: &Fixture, run: &str, seed: u64) -> Result<Vec<ScoreMatrix>, String> {
+fn lifecycle(
+    client: &BaselineClient,
+    fx: &Fixture,
+    run: &str,
+    seed: u64,
+) -> Result<Vec<ScoreMatrix>, String> {
     let ctx = context(fx, run, seed)?;
     let mut b = instance(client)?;
     b.format_data(&ctx).map_err(|e| e.to_string())?;
@@ -103,19 +110,36 @@ fn lifecycle(client: &BaselineClient, fx: &Fixture, run: &str, seed: u64) -> Res
     let mut read = Vec::new();
     for m in &matrices {
         if !m.path.starts_with(&ctx.output_dir) {
-            return Err(format!("matrix {} is outside the output folder {}", m.path.display(), ctx.output_dir.display()));
+            return Err(format!(
+                "matrix {} is outside the output folder {}",
+                m.path.display(),
+                ctx.output_dir.display()
+            ));
         }
         let sm = ScoreMatrix::read(&m.path).map_err(|e| e.to_string())?;
         let kind_ok = matches!(
             (m.kind, sm.kind),
-            (eventlab_plugin_api::types::MatrixKind::Distance, eventlab_core::MatrixKind::Distance)
-                | (eventlab_plugin_api::types::MatrixKind::Similarity, eventlab_core::MatrixKind::Similarity)
+            (
+                eventlab_plugin_api::types::MatrixKind::Distance,
+                eventlab_core::MatrixKind::Distance
+            ) | (
+                eventlab_plugin_api::types::MatrixKind::Similarity,
+                eventlab_core::MatrixKind::Similarity
+            )
         );
         if !kind_ok {
-            return Err(format!("matrix {}: kind in parse_results and in the sidecar disagree", m.path.display()));
+            return Err(format!(
+                "matrix {}: kind in parse_results and in the sidecar disagree",
+                m.path.display()
+            ));
         }
-        if sm.ref_place_ids.iter().any(|id| !ref_ids.contains(id)) || sm.query_place_ids.iter().any(|id| !query_ids.contains(id)) {
-            return Err(format!("matrix {} lists place ids that are not in the frames files", m.path.display()));
+        if sm.ref_place_ids.iter().any(|id| !ref_ids.contains(id))
+            || sm.query_place_ids.iter().any(|id| !query_ids.contains(id))
+        {
+            return Err(format!(
+                "matrix {} lists place ids that are not in the frames files",
+                m.path.display()
+            ));
         }
         if sm.n_ref == 0 || sm.n_query == 0 {
             return Err(format!("matrix {} is empty", m.path.display()));
@@ -123,7 +147,8 @@ fn lifecycle(client: &BaselineClient, fx: &Fixture, run: &str, seed: u64) -> Res
         read.push(sm);
     }
     b.cleanup(&ctx).map_err(|e| format!("cleanup: {e}"))?;
-    b.cleanup(&ctx).map_err(|e| format!("cleanup is not idempotent: {e}"))?;
+    b.cleanup(&ctx)
+        .map_err(|e| format!("cleanup is not idempotent: {e}"))?;
     Ok(read)
 }
 
@@ -145,49 +170,90 @@ pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult
         }
         fx.get().ok_or_else(|| "fixture".to_string())
     };
-    let cases: Vec<(&'static str, Box<dyn FnOnce() -> Result<(), String> + '_>)> = vec![
-        ("info", Box::new(|| {
-            if info.kind != PluginKind::Baseline {
-                return Err("PluginInfo.kind is not Baseline".into());
-            }
-            if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_') {
-                return Err(format!("name {name:?} must be lowercase letters, digits and _"));
-            }
-            let host_major = eventlab_plugin_api::API_VERSION.split('.').next();
-            if info.api_version.as_str().split('.').next() != host_major {
-                return Err(format!("api_version {} has another major than {}", info.api_version, eventlab_plugin_api::API_VERSION));
-            }
-            if info.version.as_str().split('.').count() != 3 {
-                return Err(format!("version {:?} is not major.minor.patch", info.version));
-            }
-            Ok(())
-        })),
-        ("schema", Box::new(|| match client.params_schema() {
-            serde_json::Value::Object(_) => Ok(()),
-            other => Err(format!("params schema is not a JSON object: {other}")),
-        })),
-        ("defaults", Box::new(|| instance(&client).map(|_| ()))),
-        ("invalid-params", Box::new(|| {
-            let params = params_from_defaults(&client.default_params_yaml(), &serde_json::json!({"__not_a_parameter__": 1}))?;
-            match client.instantiate(&params) {
-                Ok(_) => Err("an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])".into()),
-                Err(e) if e.code == "invalid-params" => Ok(()),
-                Err(e) => Err(format!("an unknown key gave {e} instead of an invalid-params error")),
-            }
-        })),
-        ("lifecycle", Box::new(|| lifecycle(&client, get_fx()?, "lifecycle", 7).map(|_| ()))),
-        ("determinism", Box::new(|| {
-            let fx = get_fx()?;
-            let a = lifecycle(&client, fx, "det-a", 11)?;
-            let b = lifecycle(&client, fx, "det-b", 11)?;
-            let same = a.len() == b.len()
-                && a.iter().zip(&b).all(|(x, y)| x.data.iter().map(|v| v.to_bits()).eq(y.data.iter().map(|v| v.to_bits())));
-            if same {
+    let cases: Vec<Case<'_>> = vec![
+        (
+            "info",
+            Box::new(|| {
+                if info.kind != PluginKind::Baseline {
+                    return Err("PluginInfo.kind is not Baseline".into());
+                }
+                if name.is_empty()
+                    || !name
+                        .chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+                {
+                    return Err(format!(
+                        "name {name:?} must be lowercase letters, digits and _"
+                    ));
+                }
+                let host_major = eventlab_plugin_api::API_VERSION.split('.').next();
+                if info.api_version.as_str().split('.').next() != host_major {
+                    return Err(format!(
+                        "api_version {} has another major than {}",
+                        info.api_version,
+                        eventlab_plugin_api::API_VERSION
+                    ));
+                }
+                if info.version.as_str().split('.').count() != 3 {
+                    return Err(format!(
+                        "version {:?} is not major.minor.patch",
+                        info.version
+                    ));
+                }
                 Ok(())
-            } else {
-                Err("two runs with the same seed gave different matrices".into())
-            }
-        })),
+            }),
+        ),
+        (
+            "schema",
+            Box::new(|| match client.params_schema() {
+                serde_json::Value::Object(_) => Ok(()),
+                other => Err(format!("params schema is not a JSON object: {other}")),
+            }),
+        ),
+        ("defaults", Box::new(|| instance(&client).map(|_| ()))),
+        (
+            "invalid-params",
+            Box::new(|| {
+                let params = params_from_defaults(
+                    &client.default_params_yaml(),
+                    &serde_json::json!({"__not_a_parameter__": 1}),
+                )?;
+                match client.instantiate(&params) {
+                    Ok(_) => Err(
+                        "an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])"
+                            .into(),
+                    ),
+                    Err(e) if e.code == "invalid-params" => Ok(()),
+                    Err(e) => Err(format!(
+                        "an unknown key gave {e} instead of an invalid-params error"
+                    )),
+                }
+            }),
+        ),
+        (
+            "lifecycle",
+            Box::new(|| lifecycle(&client, get_fx()?, "lifecycle", 7).map(|_| ())),
+        ),
+        (
+            "determinism",
+            Box::new(|| {
+                let fx = get_fx()?;
+                let a = lifecycle(&client, fx, "det-a", 11)?;
+                let b = lifecycle(&client, fx, "det-b", 11)?;
+                let same = a.len() == b.len()
+                    && a.iter().zip(&b).all(|(x, y)| {
+                        x.data
+                            .iter()
+                            .map(|v| v.to_bits())
+                            .eq(y.data.iter().map(|v| v.to_bits()))
+                    });
+                if same {
+                    Ok(())
+                } else {
+                    Err("two runs with the same seed gave different matrices".into())
+                }
+            }),
+        ),
     ];
     run_cases(&prefix, filter, cases)
 }

@@ -15,7 +15,7 @@ use eventlab_plugin_api::ffi::DatasetMod_Ref;
 use eventlab_plugin_api::types::PrepareRequest;
 use eventlab_plugin_api::PluginKind;
 
-use crate::{params_from_defaults, run_cases, CaseResult};
+use crate::{params_from_defaults, run_cases, Case, CaseResult};
 
 /// Where the suite finds downloaded files for sequences that need them.
 #[derive(Debug, Clone, Default)]
@@ -30,7 +30,11 @@ pub struct Inputs {
 }
 
 fn instance(client: &DatasetClient, inputs: &Inputs) -> Result<DatasetInstance, String> {
-    let overrides = if inputs.overrides.is_null() { serde_json::json!({}) } else { inputs.overrides.clone() };
+    let overrides = if inputs.overrides.is_null() {
+        serde_json::json!({})
+    } else {
+        inputs.overrides.clone()
+    };
     let params = params_from_defaults(&client.default_params_yaml(), &overrides)?;
     client.instantiate(&params).map_err(|e| e.to_string())
 }
@@ -38,7 +42,9 @@ fn instance(client: &DatasetClient, inputs: &Inputs) -> Result<DatasetInstance, 
 fn request(root: &Path, raw_root: Option<&Path>, seq: &str) -> PrepareRequest {
     PrepareRequest {
         sequence: seq.into(),
-        raw_dir: raw_root.map(|r| r.join(seq)).unwrap_or_else(|| root.join("raw").join(seq)),
+        raw_dir: raw_root
+            .map(|r| r.join(seq))
+            .unwrap_or_else(|| root.join("raw").join(seq)),
         out_dir: root.join("out").join(seq),
         cache_dir: root.join("cache"),
         threads: 1,
@@ -50,10 +56,20 @@ fn check_events(path: &Path, sensor: [u16; 2]) -> Result<(u64, String), String> 
     let mut chunk = eventlab_core::EventChunk::default();
     let mut n = 0u64;
     let mut last = i64::MIN;
-    while reader.next_chunk(&mut chunk, 1 << 16).map_err(|e| e.to_string())? {
+    while reader
+        .next_chunk(&mut chunk, 1 << 16)
+        .map_err(|e| e.to_string())?
+    {
         for i in 0..chunk.len() {
             if chunk.x[i] >= sensor[0] || chunk.y[i] >= sensor[1] {
-                return Err(format!("event {} at ({}, {}) is outside the declared {}x{} sensor", n + i as u64, chunk.x[i], chunk.y[i], sensor[0], sensor[1]));
+                return Err(format!(
+                    "event {} at ({}, {}) is outside the declared {}x{} sensor",
+                    n + i as u64,
+                    chunk.x[i],
+                    chunk.y[i],
+                    sensor[0],
+                    sensor[1]
+                ));
             }
             if chunk.t[i] < last {
                 return Err(format!("event {} goes back in time", n + i as u64));
@@ -75,9 +91,14 @@ pub fn run_suite(client: DatasetClient, inputs: &Inputs, filter: Option<&str>) -
     let name = info.name.as_str().to_string();
     let prefix = format!("kind=dataset plugin={name}");
     let dir = tempfile::tempdir();
-    let root = dir.as_ref().map(|d| d.path().to_path_buf()).unwrap_or_else(|_| std::env::temp_dir());
+    let root = dir
+        .as_ref()
+        .map(|d| d.path().to_path_buf())
+        .unwrap_or_else(|_| std::env::temp_dir());
     let first_sequence = || -> Result<(String, [u16; 2]), String> {
-        let d = instance(&client, inputs)?.describe().map_err(|e| e.to_string())?;
+        let d = instance(&client, inputs)?
+            .describe()
+            .map_err(|e| e.to_string())?;
         let seq = match &inputs.sequence {
             Some(s) => s.clone(),
             None => d
@@ -89,86 +110,138 @@ pub fn run_suite(client: DatasetClient, inputs: &Inputs, filter: Option<&str>) -
         };
         Ok((seq, d.sensor))
     };
-    let cases: Vec<(&'static str, Box<dyn FnOnce() -> Result<(), String> + '_>)> = vec![
-        ("info", Box::new(|| {
-            if info.kind != PluginKind::Dataset {
-                return Err("PluginInfo.kind is not Dataset".into());
-            }
-            if name.is_empty() || !name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_') {
-                return Err(format!("name {name:?} must be lowercase letters, digits and _"));
-            }
-            if info.api_version.as_str().split('.').next() != eventlab_plugin_api::API_VERSION.split('.').next() {
-                return Err(format!("api_version {} has another major", info.api_version));
-            }
-            Ok(())
-        })),
-        ("schema", Box::new(|| match client.params_schema() {
-            serde_json::Value::Object(_) => Ok(()),
-            other => Err(format!("params schema is not a JSON object: {other}")),
-        })),
-        ("defaults", Box::new(|| instance(&client, inputs).map(|_| ()))),
-        ("invalid-params", Box::new(|| {
-            let params = params_from_defaults(&client.default_params_yaml(), &serde_json::json!({"__not_a_parameter__": 1}))?;
-            match client.instantiate(&params) {
-                Ok(_) => Err("an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])".into()),
-                Err(e) if e.code == "invalid-params" => Ok(()),
-                Err(e) => Err(format!("an unknown key gave {e} instead of an invalid-params error")),
-            }
-        })),
-        ("describe", Box::new(|| {
-            let d = instance(&client, inputs)?.describe().map_err(|e| e.to_string())?;
-            if d.sequences.is_empty() {
-                return Err("describe lists no sequence".into());
-            }
-            let mut names: Vec<&str> = d.sequences.iter().map(|s| s.name.as_str()).collect();
-            names.sort();
-            if names.windows(2).any(|w| w[0] == w[1]) {
-                return Err("sequence names are not unique".into());
-            }
-            if d.sensor[0] == 0 || d.sensor[1] == 0 {
-                return Err("sensor size is zero".into());
-            }
-            Ok(())
-        })),
-        ("unknown-sequence", Box::new(|| {
-            let mut ds = instance(&client, inputs)?;
-            match ds.prepare(&request(&root, None, "no_such_sequence_xyz")) {
-                Ok(_) => Err("prepare accepted an unknown sequence".into()),
-                Err(e) if e.is_panic() => Err(format!("prepare panicked on an unknown sequence: {e}")),
-                Err(_) => Ok(()),
-            }
-        })),
-        ("prepare", Box::new(|| {
-            let (seq, sensor) = first_sequence()?;
-            let mut ds = instance(&client, inputs)?;
-            let req = request(&root, inputs.raw_root.as_deref(), &seq);
-            let prepared = ds.prepare(&req).map_err(|e| e.to_string())?;
-            if prepared.sensor != sensor {
-                return Err(format!("prepared sensor {:?} differs from describe's {:?}", prepared.sensor, sensor));
-            }
-            if prepared.layout.is_none() {
-                check_events(&prepared.events_path, prepared.sensor)?;
-            }
-            if let Some(track) = &prepared.track {
-                if !track.path.is_file() {
-                    return Err(format!("track {} does not exist", track.path.display()));
+    let cases: Vec<Case<'_>> = vec![
+        (
+            "info",
+            Box::new(|| {
+                if info.kind != PluginKind::Dataset {
+                    return Err("PluginInfo.kind is not Dataset".into());
                 }
-            }
-            Ok(())
-        })),
-        ("idempotent", Box::new(|| {
-            let (seq, _) = first_sequence()?;
-            let mut ds = instance(&client, inputs)?;
-            let req = request(&root, inputs.raw_root.as_deref(), &seq);
-            let a = ds.prepare(&req).map_err(|e| e.to_string())?;
-            let sha_a = eventlab_core::cache_key::sha256_file(&a.events_path).map_err(|e| e.to_string())?;
-            let b = ds.prepare(&req).map_err(|e| e.to_string())?;
-            let sha_b = eventlab_core::cache_key::sha256_file(&b.events_path).map_err(|e| e.to_string())?;
-            if a.events_path != b.events_path || sha_a != sha_b {
-                return Err("a second prepare gave another file or other content".into());
-            }
-            Ok(())
-        })),
+                if name.is_empty()
+                    || !name
+                        .chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+                {
+                    return Err(format!(
+                        "name {name:?} must be lowercase letters, digits and _"
+                    ));
+                }
+                if info.api_version.as_str().split('.').next()
+                    != eventlab_plugin_api::API_VERSION.split('.').next()
+                {
+                    return Err(format!(
+                        "api_version {} has another major",
+                        info.api_version
+                    ));
+                }
+                Ok(())
+            }),
+        ),
+        (
+            "schema",
+            Box::new(|| match client.params_schema() {
+                serde_json::Value::Object(_) => Ok(()),
+                other => Err(format!("params schema is not a JSON object: {other}")),
+            }),
+        ),
+        (
+            "defaults",
+            Box::new(|| instance(&client, inputs).map(|_| ())),
+        ),
+        (
+            "invalid-params",
+            Box::new(|| {
+                let params = params_from_defaults(
+                    &client.default_params_yaml(),
+                    &serde_json::json!({"__not_a_parameter__": 1}),
+                )?;
+                match client.instantiate(&params) {
+                    Ok(_) => Err(
+                        "an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])"
+                            .into(),
+                    ),
+                    Err(e) if e.code == "invalid-params" => Ok(()),
+                    Err(e) => Err(format!(
+                        "an unknown key gave {e} instead of an invalid-params error"
+                    )),
+                }
+            }),
+        ),
+        (
+            "describe",
+            Box::new(|| {
+                let d = instance(&client, inputs)?
+                    .describe()
+                    .map_err(|e| e.to_string())?;
+                if d.sequences.is_empty() {
+                    return Err("describe lists no sequence".into());
+                }
+                let mut names: Vec<&str> = d.sequences.iter().map(|s| s.name.as_str()).collect();
+                names.sort();
+                if names.windows(2).any(|w| w[0] == w[1]) {
+                    return Err("sequence names are not unique".into());
+                }
+                if d.sensor[0] == 0 || d.sensor[1] == 0 {
+                    return Err("sensor size is zero".into());
+                }
+                Ok(())
+            }),
+        ),
+        (
+            "unknown-sequence",
+            Box::new(|| {
+                let mut ds = instance(&client, inputs)?;
+                match ds.prepare(&request(&root, None, "no_such_sequence_xyz")) {
+                    Ok(_) => Err("prepare accepted an unknown sequence".into()),
+                    Err(e) if e.is_panic() => {
+                        Err(format!("prepare panicked on an unknown sequence: {e}"))
+                    }
+                    Err(_) => Ok(()),
+                }
+            }),
+        ),
+        (
+            "prepare",
+            Box::new(|| {
+                let (seq, sensor) = first_sequence()?;
+                let mut ds = instance(&client, inputs)?;
+                let req = request(&root, inputs.raw_root.as_deref(), &seq);
+                let prepared = ds.prepare(&req).map_err(|e| e.to_string())?;
+                if prepared.sensor != sensor {
+                    return Err(format!(
+                        "prepared sensor {:?} differs from describe's {:?}",
+                        prepared.sensor, sensor
+                    ));
+                }
+                if prepared.layout.is_none() {
+                    check_events(&prepared.events_path, prepared.sensor)?;
+                }
+                if let Some(track) = &prepared.track {
+                    if !track.path.is_file() {
+                        return Err(format!("track {} does not exist", track.path.display()));
+                    }
+                }
+                Ok(())
+            }),
+        ),
+        (
+            "idempotent",
+            Box::new(|| {
+                let (seq, _) = first_sequence()?;
+                let mut ds = instance(&client, inputs)?;
+                let req = request(&root, inputs.raw_root.as_deref(), &seq);
+                let a = ds.prepare(&req).map_err(|e| e.to_string())?;
+                let sha_a = eventlab_core::cache_key::sha256_file(&a.events_path)
+                    .map_err(|e| e.to_string())?;
+                let b = ds.prepare(&req).map_err(|e| e.to_string())?;
+                let sha_b = eventlab_core::cache_key::sha256_file(&b.events_path)
+                    .map_err(|e| e.to_string())?;
+                if a.events_path != b.events_path || sha_a != sha_b {
+                    return Err("a second prepare gave another file or other content".into());
+                }
+                Ok(())
+            }),
+        ),
     ];
     run_cases(&prefix, filter, cases)
 }

@@ -13,7 +13,9 @@ pub const PLACES: usize = 12;
 const WINDOW_US: i64 = 100_000;
 
 fn lcg(state: &mut u64) -> u64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     *state >> 33
 }
 
@@ -25,7 +27,12 @@ pub fn traverse(noise_seed: u64) -> EventChunk {
     for place in 0..PLACES as u64 {
         let mut pattern = place.wrapping_mul(2654435761).wrapping_add(99);
         let centres: Vec<(u16, u16)> = (0..4)
-            .map(|_| ((lcg(&mut pattern) % SENSOR.width as u64) as u16, (lcg(&mut pattern) % SENSOR.height as u64) as u16))
+            .map(|_| {
+                (
+                    (lcg(&mut pattern) % SENSOR.width as u64) as u16,
+                    (lcg(&mut pattern) % SENSOR.height as u64) as u16,
+                )
+            })
             .collect();
         let t0 = place as i64 * WINDOW_US;
         for k in 0..600i64 {
@@ -41,13 +48,30 @@ pub fn traverse(noise_seed: u64) -> EventChunk {
 }
 
 /// Writes a frames file for a fixture traverse into `dir`.
-pub fn frames_file(dir: &Path, name: &str, noise_seed: u64, params: &FrameParams) -> Result<PathBuf, String> {
+pub fn frames_file(
+    dir: &Path,
+    name: &str,
+    noise_seed: u64,
+    params: &FrameParams,
+) -> Result<PathBuf, String> {
     let events = traverse(noise_seed);
     let dest = dir.join(format!("{name}.frames.h5"));
-    let mut open = || -> Result<MemorySource, FramesError> { Ok(MemorySource::new(events.clone(), TimeUnit::Us, Some(SENSOR))) };
-    build_frames_file(&mut open, params, &format!("fixture-{noise_seed}"), name, &dest)
-        .map(|(p, _)| p)
-        .map_err(|e| format!("cannot build the fixture frames: {e}"))
+    let mut open = || -> Result<MemorySource, FramesError> {
+        Ok(MemorySource::new(
+            events.clone(),
+            TimeUnit::Us,
+            Some(SENSOR),
+        ))
+    };
+    build_frames_file(
+        &mut open,
+        params,
+        &format!("fixture-{noise_seed}"),
+        name,
+        &dest,
+    )
+    .map(|(p, _)| p)
+    .map_err(|e| format!("cannot build the fixture frames: {e}"))
 }
 
 /// Writes a standard events file for a fixture traverse into `dir`.

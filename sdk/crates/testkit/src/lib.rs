@@ -36,31 +36,48 @@ impl std::fmt::Display for CaseResult {
     }
 }
 
+/// One named case: a closure that says why it failed.
+pub(crate) type Case<'a> = (&'static str, Box<dyn FnOnce() -> Result<(), String> + 'a>);
+
 /// Runs named cases, keeping those whose label contains `filter`.
 pub(crate) fn run_cases(
     prefix: &str,
     filter: Option<&str>,
-    cases: Vec<(&'static str, Box<dyn FnOnce() -> Result<(), String> + '_>)>,
+    cases: Vec<Case<'_>>,
 ) -> Vec<CaseResult> {
     cases
         .into_iter()
         .map(|(name, f)| (format!("{prefix} case={name}"), f))
         .filter(|(label, _)| filter.is_none_or(|flt| label.contains(flt)))
-        .map(|(label, f)| CaseResult { label, outcome: f() })
+        .map(|(label, f)| CaseResult {
+            label,
+            outcome: f(),
+        })
         .collect()
 }
 
 /// Panics with every failed case if any failed (for `#[test]` functions).
 pub fn assert_all_passed(results: &[CaseResult]) {
-    let failed: Vec<String> = results.iter().filter(|r| !r.passed()).map(|r| r.to_string()).collect();
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|r| !r.passed())
+        .map(|r| r.to_string())
+        .collect();
     assert!(!results.is_empty(), "no conformance case ran");
-    assert!(failed.is_empty(), "conformance failures:\n{}", failed.join("\n"));
+    assert!(
+        failed.is_empty(),
+        "conformance failures:\n{}",
+        failed.join("\n")
+    );
 }
 
 /// Merges the plugin's YAML defaults with `overrides` into a params JSON object.
-pub fn params_from_defaults(defaults_yaml: &str, overrides: &serde_json::Value) -> Result<serde_json::Value, String> {
-    let mut base: serde_json::Value =
-        serde_saphyr::from_str(defaults_yaml).map_err(|e| format!("the default params YAML does not parse: {e}"))?;
+pub fn params_from_defaults(
+    defaults_yaml: &str,
+    overrides: &serde_json::Value,
+) -> Result<serde_json::Value, String> {
+    let mut base: serde_json::Value = serde_saphyr::from_str(defaults_yaml)
+        .map_err(|e| format!("the default params YAML does not parse: {e}"))?;
     if base.is_null() {
         base = serde_json::json!({});
     }
