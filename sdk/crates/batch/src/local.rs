@@ -218,6 +218,16 @@ fn run_report(eventlab: &Path, root: &Path, dir: &Path) -> String {
     }
 }
 
+/// Whether another process holds the lock of the batch folder `dir` (read-only check).
+pub fn lock_is_held(dir: &Path) -> bool {
+    use std::os::fd::AsRawFd;
+    let Ok(file) = std::fs::File::open(dir.join("lock")) else {
+        return false;
+    };
+    // SAFETY: flock on a descriptor we own; released when `file` is dropped.
+    unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) != 0 }
+}
+
 /// An exclusive lock on `<dir>/lock`, held while the returned file lives. The kernel drops
 /// it when the process dies, so a killed batch never leaves a stale lock.
 fn lock(dir: &Path) -> Result<std::fs::File, BatchError> {

@@ -202,6 +202,9 @@ pub struct BatchStatus {
     pub incomplete: Vec<IncompleteRun>,
     /// Job ids submitted for this batch.
     pub jobs: Vec<String>,
+    /// A local `eventlab batch run` of this batch holds its lock now (its incomplete runs
+    /// with a log may be running rather than failed).
+    pub local_running: bool,
 }
 
 /// A run that is neither complete nor queued.
@@ -239,6 +242,9 @@ impl std::fmt::Display for BatchStatus {
                 self.jobs.join(", ")
             }
         )?;
+        if self.local_running {
+            writeln!(f, "a local batch process is running it now")?;
+        }
         for r in &self.incomplete {
             let state = r.slurm_state.as_deref().unwrap_or(if r.log.is_some() {
                 "failed"
@@ -351,6 +357,7 @@ pub fn status(batch: &Batch, results: Option<&Path>) -> Result<BatchStatus, Batc
     let mut st = BatchStatus {
         total: batch.runs.len(),
         jobs,
+        local_running: crate::local::lock_is_held(&dir),
         ..Default::default()
     };
     for run in &batch.runs {

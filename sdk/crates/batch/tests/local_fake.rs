@@ -182,5 +182,6 @@ fn a_second_batch_process_on_the_same_results_is_refused() {
             "{second}"
         );
         assert_eq!(first.join().unwrap().unwrap().failed.len(), 1);
+        assert!(!eventlab_batch::slurm::status(&batch, opts.results.as_deref()).unwrap().local_running);
     });
 }
