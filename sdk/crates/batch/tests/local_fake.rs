@@ -20,6 +20,7 @@ echo "fake eventlab $*"
 [ "$1" = report ] && exit 0
 case "$5" in
   crash) kill -SEGV $$ ;;
+  oom) kill -KILL $$ ;;
   fail) echo "error: unknown traverse" >&2; exit 3 ;;
   hang) echo $$ >> {pids}; sleep 60 & echo $! >> {pids}; wait ;;
   *) exit 0 ;;
@@ -48,7 +49,7 @@ fn crash_failure_and_hang_are_recorded_and_the_batch_goes_on() {
     let dir = tempfile::tempdir().unwrap();
     let (eventlab, pids) = fake_eventlab(dir.path());
     let batch_file = dir.path().join("batch.yaml");
-    std::fs::write(&batch_file, "batch_experiments:\n  - {dataset: synthetic, reference: day, queries: [ok1, crash, fail, hang, ok2], baselines: [sad], config: {timewindows: [10]}}\n").unwrap();
+    std::fs::write(&batch_file, "batch_experiments:\n  - {dataset: synthetic, reference: day, queries: [ok1, crash, fail, hang, oom, ok2], baselines: [sad], config: {timewindows: [10]}}\n").unwrap();
     let batch = Batch::load(&batch_file).unwrap();
     let results = dir.path().join("results");
     let opts = LocalOptions {
@@ -62,7 +63,7 @@ fn crash_failure_and_hang_are_recorded_and_the_batch_goes_on() {
     let s = run_local(&batch, &opts).unwrap();
     assert_eq!(
         (s.total, s.ok, s.failed.len(), s.skipped, s.not_run),
-        (5, 2, 3, 0, 0),
+        (6, 2, 4, 0, 0),
         "{s}"
     );
     assert_eq!(s.exit_code(), 1);
@@ -76,6 +77,11 @@ fn crash_failure_and_hang_are_recorded_and_the_batch_goes_on() {
     assert!(reason("crash").contains("signal 11"), "{s}");
     assert!(reason("fail").contains("exited with code 3"), "{s}");
     assert!(reason("hang").contains("timed out after 1 s"), "{s}");
+    // What the out-of-memory killer does to a process (SIGKILL) is named as such.
+    assert!(
+        reason("oom").contains("signal 9 (SIGKILL: out of memory"),
+        "{s}"
+    );
     for f in &s.failed {
         let log = std::fs::read_to_string(&f.log).unwrap();
         assert!(log.contains("fake eventlab run sad synthetic day"), "{log}");
@@ -112,22 +118,22 @@ fn crash_failure_and_hang_are_recorded_and_the_batch_goes_on() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(s.batch_dir.join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(summary["failed"].as_array().unwrap().len(), 3);
+    assert_eq!(summary["failed"].as_array().unwrap().len(), 4);
 
-    // Resume: the two complete runs are skipped, the three failed ones are tried again.
+    // Resume: the two complete runs are skipped, the four failed ones are tried again.
     let calls_before = std::fs::read_to_string(dir.path().join("calls"))
         .unwrap()
         .lines()
         .filter(|l| l.starts_with("run "))
         .count();
     let s2 = run_local(&batch, &opts).unwrap();
-    assert_eq!((s2.ok, s2.failed.len(), s2.skipped), (0, 3, 2), "{s2}");
+    assert_eq!((s2.ok, s2.failed.len(), s2.skipped), (0, 4, 2), "{s2}");
     let calls_after = std::fs::read_to_string(dir.path().join("calls"))
         .unwrap()
         .lines()
         .filter(|l| l.starts_with("run "))
         .count();
-    assert_eq!(calls_after - calls_before, 3);
+    assert_eq!(calls_after - calls_before, 4);
     assert!(
         s2.to_string()
             .contains("FAILED sad synthetic day->crash 10ms"),
@@ -182,6 +188,10 @@ fn a_second_batch_process_on_the_same_results_is_refused() {
             "{second}"
         );
         assert_eq!(first.join().unwrap().unwrap().failed.len(), 1);
-        assert!(!eventlab_batch::slurm::status(&batch, opts.results.as_deref()).unwrap().local_running);
+        assert!(
+            !eventlab_batch::slurm::status(&batch, opts.results.as_deref())
+                .unwrap()
+                .local_running
+        );
     });
 }
