@@ -62,6 +62,29 @@ fn recall_at_1_tol(m: &ScoreMatrix, tol: u32) -> f64 {
     hits as f64 / m.n_query as f64
 }
 
+/// Range and sign fractions of both weight matrices, and the threshold maxima (compare
+/// UPSTREAM.md MM1.3 / MM1.8).
+fn print_weight_stats(m: &eventlab_baseline_lens::LensModel) {
+    for (name, w) in [("W1", &m.w_feature), ("W2", &m.w_output)] {
+        let (lo, hi) = w
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let pos = w.iter().filter(|&&v| v > 0.0).count() as f64 / w.len() as f64;
+        let neg = w.iter().filter(|&&v| v < 0.0).count() as f64 / w.len() as f64;
+        println!(
+            "{name}: [{lo:.3}, {hi:.3}], {:.0} % > 0, {:.0} % < 0",
+            pos * 100.0,
+            neg * 100.0
+        );
+    }
+    let max = |t: &[f32]| t.iter().fold(0f32, |a, &v| a.max(v));
+    println!(
+        "max thr: feature {}, output {}",
+        max(&m.thr_feature),
+        max(&m.thr_output)
+    );
+}
+
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [ref_dir, qry_dir, rest @ ..] = args.as_slice() else {
@@ -91,6 +114,9 @@ fn main() -> Result<(), String> {
                 sample_traverse(&mut reference, &params, "reference").map_err(|e| e.to_string())?;
             let q = sample_traverse(&mut query, &params, "query").map_err(|e| e.to_string())?;
             let (model, _) = obtain_model(&r, &params, None).map_err(|e| e.to_string())?;
+            if timebin == 250 && !carry {
+                print_weight_stats(&model);
+            }
             let raw = infer(&model, &q, &r.place_ids, &params).map_err(|e| e.to_string())?;
             let spikes: f32 = raw.data.iter().sum::<f32>() / raw.n_query as f32;
             let s2 = lens_sequence_filter(&raw, 2, version).map_err(|e| e.to_string())?;
