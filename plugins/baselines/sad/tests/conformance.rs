@@ -1,0 +1,9 @@
+//! The baseline conformance suite, in-process through this crate's rlib.
+//! (`eventlab test-plugin sad` runs the same suite through the built cdylib.)
+
+#[test]
+fn conformance() {
+    eventlab_plugin_testkit::baseline::assert_conforms(
+        eventlab_baseline_sad::plugin::eventlab_root_module,
+    );
+}
