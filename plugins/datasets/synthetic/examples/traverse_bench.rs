@@ -1,52 +1,51 @@
 //! Times the generation of every preset traverse and prints its event counts.
 //!
-//! `cargo run --release -p eventlab-dataset-synthetic --example traverse_bench [names...]`
-//! (events are counted, not written: this measures the simulator alone).
+//! `cargo run --release -p eventlab-dataset-synthetic --example traverse_bench [--write] [names...]`
+//!
+//! Without `--write` events are only counted (the simulator alone); with it each traverse
+//! is written through [`generate`] (standard HDF5 events, track CSV, metadata) into a
+//! temporary folder, which adds the writer's compression and the checksum.
 
 use eventlab_core::{EventChunk, EventSource};
-use eventlab_dataset_synthetic::{Simulator, SyntheticConfig};
+use eventlab_dataset_synthetic::{generate, Simulator, SyntheticConfig};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cfg = SyntheticConfig::embedded()?;
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let write = args.iter().any(|a| a == "--write");
+    args.retain(|a| a != "--write");
     let names = if args.is_empty() { cfg.names() } else { args };
+    let dir = tempfile::tempdir()?;
     println!(
-        "{:<8} {:>9} {:>10} {:>10} {:>10} {:>9} {:>8} {:>10}",
-        "traverse", "span_s", "events", "signal", "noise", "hot", "gen_s", "Mev/s"
+        "{:<8} {:>7} {:>9} {:>9} {:>9} {:>7} {:>7} {:>9}",
+        "traverse", "span_s", "events", "signal", "noise", "hot", "gen_s", "file_MB"
     );
     for name in names {
         let p = cfg.traverse(&name)?;
         let start = Instant::now();
-        let mut sim = Simulator::new(&p);
-        let mut chunk = EventChunk::default();
-        let mut last_t = i64::MIN;
-        let mut rows = vec![0u64; 12];
-        let h = usize::from(p.camera.height);
-        while sim.next_chunk(&mut chunk, 1 << 20)? {
-            assert!(
-                chunk.t.first().is_none_or(|&t| t >= last_t),
-                "events out of order"
-            );
-            last_t = *chunk.t.last().unwrap_or(&last_t);
-            for &y in &chunk.y {
-                rows[usize::from(y) * 12 / h] += 1;
-            }
-        }
+        let (counts, span_s, file_mb) = if write {
+            let g = generate(&name, &p, &dir.path().join(&name))?;
+            let mb = std::fs::metadata(&g.events_path)?.len() as f64 / 1e6;
+            (g.metadata.counts, g.metadata.duration_s, mb)
+        } else {
+            let mut sim = Simulator::new(&p);
+            let mut chunk = EventChunk::default();
+            while sim.next_chunk(&mut chunk, 1 << 18)? {}
+            (sim.counts(), sim.drive().duration_us() / 1e6, f64::NAN)
+        };
         let secs = start.elapsed().as_secs_f64();
-        let c = sim.counts();
         println!(
-            "{:<8} {:>9.1} {:>10} {:>10} {:>10} {:>9} {:>8.2} {:>10.2}",
+            "{:<8} {:>7.1} {:>9} {:>9} {:>9} {:>7} {:>7.2} {:>9.1}",
             name,
-            sim.drive().duration_us() / 1e6,
-            c.total(),
-            c.signal,
-            c.background,
-            c.hot_pixel,
+            span_s,
+            counts.total(),
+            counts.signal,
+            counts.background,
+            counts.hot_pixel,
             secs,
-            c.total() as f64 / secs / 1e6
+            file_mb
         );
-        println!("rows: {rows:?}");
     }
     Ok(())
 }

@@ -46,6 +46,45 @@ struct Pixel {
     last_t: i64,
 }
 
+impl Pixel {
+    /// Moves the pixel from its previous log intensity to `now` over the interval
+    /// [`t0`, `t0 + dt`) µs, calling `emit(t, polarity)` for every threshold crossing that
+    /// falls outside the refractory period. Crossings are timed by linear interpolation of
+    /// the log intensity; each moves the memorised level by one threshold, emitted or not.
+    #[inline]
+    fn advance(
+        &mut self,
+        now: f32,
+        t0: f64,
+        dt: f64,
+        refractory_us: i64,
+        mut emit: impl FnMut(i64, u8),
+    ) {
+        let prev = self.prev;
+        self.prev = now;
+        let change = now - prev;
+        if change == 0.0 {
+            return;
+        }
+        loop {
+            let (cross, p) = if now - self.level >= self.c_on {
+                (self.level + self.c_on, 1)
+            } else if self.level - now >= self.c_off {
+                (self.level - self.c_off, 0)
+            } else {
+                return;
+            };
+            self.level = cross;
+            let frac = f64::from(((cross - prev) / change).clamp(0.0, 1.0));
+            let t = (t0 + frac * dt).floor() as i64;
+            if t - self.last_t >= refractory_us {
+                self.last_t = t;
+                emit(t, p);
+            }
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct HotPixel {
     x: u16,
@@ -256,33 +295,14 @@ impl Simulator {
                 renderer.render_rows(b * ROWS_PER_BAND, log);
                 for (i, (px, &now)) in band.iter_mut().zip(log.iter()).enumerate() {
                     let (row, col) = (b * ROWS_PER_BAND + i / w, i % w);
-                    let prev = px.prev;
-                    px.prev = now;
-                    let change = now - prev;
-                    if change == 0.0 {
-                        continue;
-                    }
-                    loop {
-                        let (cross, p) = if now - px.level >= px.c_on {
-                            (px.level + px.c_on, 1)
-                        } else if px.level - now >= px.c_off {
-                            (px.level - px.c_off, 0)
-                        } else {
-                            break;
-                        };
-                        px.level = cross;
-                        let frac = f64::from(((cross - prev) / change).clamp(0.0, 1.0));
-                        let t = (t0 + frac * dt).floor() as i64;
-                        if t - px.last_t >= refractory {
-                            px.last_t = t;
-                            out.push(Ev {
-                                t,
-                                x: col as u16,
-                                y: row as u16,
-                                p,
-                            });
-                        }
-                    }
+                    px.advance(now, t0, dt, refractory, |t, p| {
+                        out.push(Ev {
+                            t,
+                            x: col as u16,
+                            y: row as u16,
+                            p,
+                        })
+                    });
                 }
             });
         self.frame_events.clear();
@@ -348,5 +368,58 @@ impl EventSource for Simulator {
         out.y.extend(self.pending.y.drain(..n));
         out.p.extend(self.pending.p.drain(..n));
         Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pixel(level: f32, c_on: f32, c_off: f32) -> Pixel {
+        Pixel {
+            prev: level,
+            level,
+            c_on,
+            c_off,
+            last_t: i64::MIN / 2,
+        }
+    }
+
+    fn run(px: &mut Pixel, now: f32, t0: f64, dt: f64, refractory: i64) -> Vec<(i64, u8)> {
+        let mut out = Vec::new();
+        px.advance(now, t0, dt, refractory, |t, p| out.push((t, p)));
+        out
+    }
+
+    #[test]
+    fn a_ramp_crosses_the_threshold_at_interpolated_times() {
+        // Log intensity rises by 1.0 over 1000 µs with a 0.25 threshold: crossings at
+        // 0.25, 0.5, 0.75 and 1.0 of the interval.
+        let mut px = pixel(0.0, 0.25, 0.25);
+        assert_eq!(
+            run(&mut px, 1.0, 5000.0, 1000.0, 0),
+            [(5250, 1), (5500, 1), (5750, 1), (6000, 1)]
+        );
+        assert!((px.level - 1.0).abs() < 1e-6);
+        // Falling back by 0.5 with an OFF threshold of 0.25: two OFF events, at half and at
+        // the end of the interval.
+        assert_eq!(run(&mut px, 0.5, 6000.0, 800.0, 0), [(6400, 0), (6800, 0)]);
+        // Timestamps are truncated to whole microseconds.
+        let mut odd = pixel(0.0, 0.25, 0.25);
+        assert_eq!(run(&mut odd, 0.75, 0.0, 1000.0, 0), [(333, 1), (666, 1), (1000, 1)]);
+        // A change below threshold emits nothing and keeps the memorised level.
+        let level = px.level;
+        assert!(run(&mut px, 0.55, 6800.0, 100.0, 0).is_empty());
+        assert_eq!(px.level, level);
+    }
+
+    #[test]
+    fn crossings_within_the_refractory_period_are_dropped_but_move_the_level() {
+        let mut px = pixel(0.0, 0.25, 0.25);
+        // Crossings at 250, 500, 750, 1000 µs; refractory 400 µs keeps 250 and 750.
+        assert_eq!(run(&mut px, 1.0, 0.0, 1000.0, 400), [(250, 1), (750, 1)]);
+        assert!((px.level - 1.0).abs() < 1e-6);
+        // The next crossing is far enough from 750.
+        assert_eq!(run(&mut px, 1.25, 1000.0, 1000.0, 400), [(2000, 1)]);
     }
 }
