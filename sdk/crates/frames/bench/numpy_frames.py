@@ -46,7 +46,8 @@ def numpy_frames(np, t, x, y, p, width, height, window_ticks, events_per_frame):
     frames = 0
     counted = 0
     check = 0
-    excluded = 0.0  # time spent on the checksum, not part of framing
+    excluded = 0.0  # wall time spent on the checksum, not part of framing
+    excluded_cpu = 0.0
     sink = 0
     if window_ticks:
         start = int(t[0])
@@ -68,11 +69,12 @@ def numpy_frames(np, t, x, y, p, width, height, window_ticks, events_per_frame):
         sink += int(counts[:, 0, 0, 0].sum())  # touch the frames so nothing is skipped
         frames += g1 - g0
         counted += b - a
-        c0 = time.perf_counter()
+        c0, p0 = time.perf_counter(), time.process_time()
         check += checksum(np, k + g0, pix)
         excluded += time.perf_counter() - c0
+        excluded_cpu += time.process_time() - p0
     elapsed = time.perf_counter() - t0 - excluded
-    return elapsed, frames, counted, check
+    return elapsed, frames, counted, check, excluded_cpu
 
 
 def main():
@@ -101,11 +103,12 @@ def main():
     t, x, y, p = read_columns(h5py, a.file)
     read_s = time.perf_counter() - t_read
     if a.tool == "numpy":
-        frame_s, frames, counted, check = numpy_frames(
+        frame_s, frames, counted, check, checksum_cpu = numpy_frames(
             np, t, x, y, p, a.width, a.height, a.window_ticks, a.events_per_frame
         )
         out = {"tool": "numpy", "read_s": read_s, "frame_s": frame_s, "total_s": read_s + frame_s,
-               "frames": frames, "events": counted, "checksum": check}
+               "frames": frames, "events": counted, "checksum": check,
+               "cpu_s": time.process_time() - cpu0 - checksum_cpu}
     else:
         t_prep = time.perf_counter()
         ev = np.empty(len(t), dtype=[("x", "<i8"), ("y", "<i8"), ("t", "<i8"), ("p", "<i8")])
@@ -120,7 +123,7 @@ def main():
         frame_s = time.perf_counter() - t0
         out = {"tool": "tonic", "read_s": read_s + prep_s, "frame_s": frame_s,
                "total_s": read_s + prep_s + frame_s, "frames": int(frames.shape[0])}
-    out["cpu_s"] = time.process_time() - cpu0  # includes the checksum (numpy)
+    out.setdefault("cpu_s", time.process_time() - cpu0)
     out["peak_rss_mb"] = peak_rss_mb()
     print(json.dumps(out))
     return 0

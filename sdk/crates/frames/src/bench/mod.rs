@@ -458,6 +458,13 @@ impl BenchReport {
             .find(|r| r.file == file && r.mode == mode && r.tool == tool)
             .and_then(|r| r.seconds)
     }
+
+    fn cpu(&self, file: &str, mode: &str, tool: &str) -> Option<f64> {
+        self.rows
+            .iter()
+            .find(|r| r.file == file && r.mode == mode && r.tool == tool)
+            .and_then(|r| r.cpu_s)
+    }
 }
 
 impl fmt::Display for BenchReport {
@@ -547,6 +554,20 @@ impl fmt::Display for BenchReport {
                 })
                 .unwrap_or_default();
             writeln!(f, "  [{file}, {mode}] {np}; {fl}")?;
+            if let (Some(ce), Some(cf), Some(cn)) = (
+                self.cpu(file, mode, "eventlab"),
+                self.cpu(file, mode, "floor"),
+                self.cpu(file, mode, "numpy"),
+            ) {
+                if ce > 0.0 && cf > 0.0 {
+                    writeln!(
+                        f,
+                        "      cpu time instead of wall: numpy/eventlab {:.1}x, eventlab/floor {:.2}x",
+                        cn / ce,
+                        ce / cf
+                    )?;
+                }
+            }
         }
         let peak = self
             .rows
