@@ -37,6 +37,15 @@ pub struct QcrEvent {
 /// The standard track written for a sequence.
 const TRACK_FILE: &str = "track.csv";
 
+/// A sequence's events file as found.
+struct OpenedEvents {
+    path: PathBuf,
+    /// The declared layout, or `None` when detection had to find it.
+    layout: Option<LayoutMapping>,
+    /// First and last timestamp (ns).
+    t_range: (i64, i64),
+}
+
 impl QcrEvent {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
         self.params.sequences.get(name).ok_or_else(|| {
@@ -63,12 +72,12 @@ impl QcrEvent {
         }
     }
 
-    /// The events file, its layout (`None`: detected) and its first/last timestamp (ns).
+    /// The events file, opened and checked.
     fn open_events(
         &self,
         request: &PrepareRequest,
         s: &SequenceParams,
-    ) -> Result<(PathBuf, Option<LayoutMapping>, (i64, i64)), PluginError> {
+    ) -> Result<OpenedEvents, PluginError> {
         let path = request.raw_dir.join(Self::file_name(s));
         if !path.is_file() {
             return Err(
@@ -107,7 +116,11 @@ impl QcrEvent {
         let range = reader
             .t_range()
             .ok_or_else(|| PluginError::bad_data(format!("{} holds no events", path.display())))?;
-        Ok((path, layout, range))
+        Ok(OpenedEvents {
+            path,
+            layout,
+            t_range: range,
+        })
     }
 }
 
@@ -209,10 +222,11 @@ impl Dataset for QcrEvent {
 
     fn prepare(&mut self, request: &PrepareRequest) -> Result<PreparedSequence, PluginError> {
         let s = self.sequence(&request.sequence)?.clone();
-        let (events_path, layout, _) = self.open_events(request, &s)?;
+        let opened = self.open_events(request, &s)?;
         Ok(PreparedSequence {
-            events_path,
-            layout: layout
+            events_path: opened.path,
+            layout: opened
+                .layout
                 .map(|m| serde_json::to_value(&m))
                 .transpose()
                 .map_err(PluginError::other)?,
@@ -230,7 +244,7 @@ impl Dataset for QcrEvent {
         request: &PrepareRequest,
     ) -> Result<Option<TrackRef>, PluginError> {
         let s = self.sequence(&request.sequence)?.clone();
-        let (_, _, (t_first, t_last)) = self.open_events(request, &s)?;
+        let (t_first, t_last) = self.open_events(request, &s)?.t_range;
         let offset_ns = match (self.params.knot_origin, s.start_offset) {
             (KnotOrigin::StartOffset, Some(off)) => off.ticks(TimeUnit::Ns).ok_or_else(|| {
                 PluginError::invalid_params(format!(
