@@ -309,3 +309,59 @@ fn require_distance(m: &ScoreMatrix, what: &str) -> Result<(), MatchingError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contrast_enhancement_by_hand() {
+        // One column [1, 2, 4], window 2 (±1 row):
+        // row 0: rows 0..=1 → mean 1.5, sample std √0.5 → -√0.5;
+        // row 1: rows 0..=2 → mean 7/3, sample std √(7/3) → (2 - 7/3)/√(7/3);
+        // row 2: rows 1..=2 → mean 3, sample std √2 → 1/√2; then the minimum is subtracted.
+        let m = ScoreMatrix::new(3, 1, vec![1.0, 2.0, 4.0], MatrixKind::Distance);
+        let e = contrast_enhance(&m, 2).unwrap();
+        let raw = [
+            -(0.5f64.sqrt()),
+            (2.0 - 7.0 / 3.0) / (7.0f64 / 3.0).sqrt(),
+            1.0 / 2f64.sqrt(),
+        ];
+        for (got, want) in e.data.iter().zip(raw.iter().map(|v| v - raw[0])) {
+            assert!((f64::from(*got) - want).abs() < 1e-6, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn trajectory_search_by_hand() {
+        // 5 refs x 3 queries, ds = 2, only v = 1: score(s) = D[s,0] + D[s+1,1] + D[s+2,2].
+        #[rustfmt::skip]
+        let d = vec![
+            5.0, 5.0, 5.0,
+            1.0, 5.0, 5.0,
+            5.0, 1.0, 5.0,
+            5.0, 5.0, 1.0,
+            5.0, 5.0, 5.0,
+        ];
+        let m = ScoreMatrix::new(5, 3, d, MatrixKind::Distance);
+        let p = SeqSlamParams {
+            sequence_length: 2,
+            v_min: 1.0,
+            v_max: 1.0,
+            v_step: 0.1,
+            exclusion_window: 2,
+        };
+        let r = seqslam_search(&m, &p).unwrap();
+        // Starts 0..=2 fit: scores 5+5+5 = 15, 1+1+1 = 3, 5+5+5 = 15; starts 3, 4 run off (∞).
+        assert_eq!(r.scores.n_ref, 3);
+        assert_eq!(r.scores.data, vec![15.0, 3.0, 15.0]);
+        assert_eq!(r.scores.ref_place_ids, vec![1, 2, 3]);
+        assert_eq!(r.scores.query_place_ids, vec![1]);
+        assert_eq!(r.matches.len(), 1);
+        let mt = r.matches[0];
+        // Best start 1 → matched row 1 + ds/2 = 2 (the query's centre, place 1, sees ref 2).
+        assert_eq!((mt.query_place_id, mt.ref_place_id, mt.score), (1, 2, 3.0));
+        // Window ±1 around start 1 excludes starts 0..=2; the rest are ∞ → confidence 0.
+        assert_eq!(mt.confidence, 0.0);
+    }
+}
