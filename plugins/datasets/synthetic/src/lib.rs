@@ -9,6 +9,8 @@
 //! track CSV, metadata; cached). [`params`] holds every parameter and the presets of the
 //! embedded `synthetic.yaml`; [`plugin`] exposes it all as the `synthetic` dataset plugin.
 
+#![warn(missing_docs)]
+
 pub mod camera;
 pub mod fastmath;
 pub mod hash;

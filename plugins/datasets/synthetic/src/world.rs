@@ -1,6 +1,6 @@
-//! The street scene along the route: buildings, walls, hedges and poles on the right-hand
-//! side, placed lot by lot from a seed, and a 2-D ray caster that finds what each camera
-//! column sees.
+//! The street scene along the route: buildings, walls, hedges, open lots with trees behind
+//! and poles on both sides, placed lot by lot from a seed (plus per-traverse parked cars),
+//! and a 2-D ray caster that finds what each camera column sees.
 //!
 //! Why 2-D: every structure is a vertical extrusion (a wall segment or a pole of some
 //! height), so one horizontal ray per image column gives the distance, the surface and the
