@@ -406,7 +406,10 @@ mod tests {
         assert_eq!(run(&mut px, 0.5, 6000.0, 800.0, 0), [(6400, 0), (6800, 0)]);
         // Timestamps are truncated to whole microseconds.
         let mut odd = pixel(0.0, 0.25, 0.25);
-        assert_eq!(run(&mut odd, 0.75, 0.0, 1000.0, 0), [(333, 1), (666, 1), (1000, 1)]);
+        assert_eq!(
+            run(&mut odd, 0.75, 0.0, 1000.0, 0),
+            [(333, 1), (666, 1), (1000, 1)]
+        );
         // A change below threshold emits nothing and keeps the memorised level.
         let level = px.level;
         assert!(run(&mut px, 0.55, 6800.0, 100.0, 0).is_empty());
