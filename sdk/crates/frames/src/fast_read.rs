@@ -38,6 +38,10 @@ struct Columns {
 }
 
 /// Reads a standard event file as fast as the storage allows (see the module doc).
+///
+/// On the fast path it does **not** check time order, sensor bounds or polarity values:
+/// its consumer must ([`crate::FrameBuilder`] does, per chunk). Use
+/// `eventlab_events::EventReader` where events go anywhere else.
 pub struct FastEventReader {
     path: PathBuf,
     info: StreamInfo,
