@@ -172,3 +172,34 @@ fn invalid_parameters_are_refused_before_anything_is_written() {
     assert!(e.contains("motion.speed_mps"), "{e}");
     assert!(!dir.path().join("x").exists());
 }
+
+#[test]
+fn night_gives_fewer_noisier_events_and_fast_is_shorter() {
+    let counts = |name: &str| {
+        let p = common::preset(name, Some(150.0));
+        let mut sim = Simulator::new(&p);
+        let mut chunk = EventChunk::default();
+        while sim.next_chunk(&mut chunk, 1 << 18).unwrap() {}
+        (sim.counts(), sim.drive().duration_us())
+    };
+    let (day, day_us) = counts("day");
+    let (night, _) = counts("night");
+    let (fast, fast_us) = counts("fast");
+    assert!(night.total() < day.total(), "{night:?} vs {day:?}");
+    assert!(night.signal * 2 < day.signal, "{night:?} vs {day:?}");
+    assert!(
+        night.background > 3 * day.background,
+        "{night:?} vs {day:?}"
+    );
+    let noise_share =
+        |c: &eventlab_dataset_synthetic::EventCounts| c.background as f64 / c.total() as f64;
+    assert!(noise_share(&night) > 4.0 * noise_share(&day));
+    // Same route, faster: shorter in time, about as many signal events (they follow the
+    // distance travelled, not the time).
+    assert!(fast_us < 0.75 * day_us);
+    let ratio = fast.signal as f64 / day.signal as f64;
+    assert!(
+        (0.8..1.25).contains(&ratio),
+        "fast/day signal events {ratio}"
+    );
+}
