@@ -31,7 +31,7 @@ impl RoutePose {
     }
 }
 
-/// The route, sampled every [`STEP_M`] metres of arc length.
+/// The route, sampled every 0.25 m of arc length.
 #[derive(Debug, Clone)]
 pub struct Route {
     xs: Vec<f64>,
