@@ -1,0 +1,146 @@
+//! prepare() on stand-ins of the published layout.
+
+mod common;
+
+use eventlab_dataset_fast_slow::FastSlow;
+use eventlab_download::loopback::{Behaviour, Server};
+use eventlab_download::{fetch, FetchOptions, FileSpec, Progress};
+use eventlab_events::{EventReader, LayoutMapping};
+use eventlab_groundtruth::TrackPositions;
+use eventlab_plugin_api::types::{PrepareRequest, TimeUnitName};
+use eventlab_plugin_api::{Dataset, ErrorCode};
+
+fn request(raw_dir: &std::path::Path, out: &std::path::Path, seq: &str) -> PrepareRequest {
+    PrepareRequest {
+        sequence: seq.into(),
+        raw_dir: raw_dir.to_path_buf(),
+        out_dir: out.to_path_buf(),
+        cache_dir: out.join("cache"),
+        threads: 1,
+    }
+}
+
+#[test]
+fn each_brightness_has_its_own_file() {
+    let ds = FastSlow::new(common::params(serde_json::json!({}))).unwrap();
+    let d = ds.describe().unwrap();
+    assert_eq!(d.sequences.len(), 30);
+    let url = |name: &str| {
+        d.sequences.iter().find(|s| s.name == name).unwrap().files[0]
+            .url
+            .clone()
+    };
+    let base = "https://huggingface.co/datasets/QVPR/QCR-Fast-Slow-Event-Dataset-Raw-Parquets/resolve/main/main_experiments/Fast_Slow";
+    assert_eq!(url("q_high1"), format!("{base}/1/dvs/h5/c_h_qry.hdf5"));
+    assert_eq!(url("q_med1"), format!("{base}/1/dvs/h5/c_m_qry.hdf5"));
+    assert_eq!(url("r_low3"), format!("{base}/3/dvs/h5/c_l_ref.hdf5"));
+    let mut all: Vec<String> = d.sequences.iter().map(|s| s.files[0].url.clone()).collect();
+    all.sort();
+    all.dedup();
+    assert_eq!(all.len(), 30, "no two sequences share a file");
+    // Pointing two sequences at one file (the original's bug) is refused.
+    let dup = serde_json::json!({"sequences": {
+        "q_high1": {"iteration": 1, "brightness": "h", "role": "qry", "start_offset": null},
+        "q_low1": {"iteration": 1, "brightness": "h", "role": "qry", "start_offset": null}}});
+    let e = FastSlow::new(common::params(dup)).err().unwrap();
+    assert!(e.message().contains("same file"), "{e}");
+}
+
+#[test]
+fn hdf5_in_place_and_odometry_on_the_event_clock() {
+    let raw = tempfile::tempdir().unwrap();
+    let dir = common::write_sequence(raw.path(), "r_med2", "c_m_ref");
+    let mut ds = FastSlow::new(common::params(serde_json::json!({}))).unwrap();
+    let p = ds
+        .prepare(&request(&dir, &raw.path().join("out"), "r_med2"))
+        .unwrap();
+    assert_eq!(p.events_path, dir.join("c_m_ref.hdf5"));
+    assert_eq!(p.time_unit, TimeUnitName::Us);
+    let layout: LayoutMapping = serde_json::from_value(p.layout.unwrap()).unwrap();
+    let reader = EventReader::open_with(&p.events_path, &layout).unwrap();
+    assert_eq!(reader.len(), common::SAMPLE_EVENTS as u64);
+    let e0 = reader.t_range().unwrap().0;
+    let track_ref = p.track.unwrap();
+    assert_eq!(track_ref.options["dropped_repeated_times"], 1);
+    let track = eventlab_groundtruth::read_track_csv(&track_ref.path).unwrap();
+    assert_eq!(track.len(), 24);
+    let (t0_s, _, _) = common::odometry_for(&common::davis346_events());
+    assert_eq!(track.t[0], (t0_s[0] * 1e6).round() as i64);
+    assert!(
+        (track.t[0] - e0).abs() <= 1,
+        "the first pose is at the first event"
+    );
+    let TrackPositions::Metric { x, y, .. } = &track.pos else {
+        panic!("metric")
+    };
+    assert_eq!((x[1], y[1]), (0.05, 1.5));
+}
+
+#[test]
+fn odometry_on_another_clock_is_refused_with_a_hint() {
+    let raw = tempfile::tempdir().unwrap();
+    let dir = common::write_sequence(raw.path(), "q_high1", "c_h_qry");
+    let (t, x, y) = common::odometry_for(&common::davis346_events());
+    let t: Vec<f64> = t.iter().map(|t| t - 1e6).collect();
+    common::write_odometry(&dir.join("c_h_qry_odom.parquet"), &t, &x, &y);
+    let mut ds = FastSlow::new(common::params(serde_json::json!({}))).unwrap();
+    let e = ds
+        .prepare(&request(&dir, &raw.path().join("out"), "q_high1"))
+        .unwrap_err();
+    assert!(e.message().contains("not on one clock"), "{e}");
+    // The stated offset fixes it.
+    let mut ds = FastSlow::new(common::params(
+        serde_json::json!({"odometry_time_offset": {"value": 1e6, "unit": "s"}}),
+    ))
+    .unwrap();
+    ds.prepare(&request(&dir, &raw.path().join("out"), "q_high1"))
+        .unwrap();
+    let e = ds
+        .prepare(&request(&dir, &raw.path().join("out"), "x_high1"))
+        .unwrap_err();
+    assert_eq!(e.code, ErrorCode::UNKNOWN_NAME);
+    std::fs::write(dir.join("c_h_qry_odom.parquet"), b"PAR1 not really").unwrap();
+    let e = ds
+        .prepare(&request(&dir, &raw.path().join("out"), "q_high1"))
+        .unwrap_err();
+    assert!(e.message().contains("c_h_qry_odom.parquet"), "{e}");
+}
+
+#[test]
+fn fetched_over_http_with_eventlab_download_then_prepared() {
+    let raw = tempfile::tempdir().unwrap();
+    let staged = common::write_sequence(&raw.path().join("staged"), "q_low1", "c_l_qry");
+    let server = Server::start().unwrap();
+    for name in ["c_l_qry.hdf5", "c_l_qry_odom.parquet"] {
+        server.route(
+            &format!("/m/{name}"),
+            std::fs::read(staged.join(name)).unwrap(),
+            Behaviour::Normal,
+        );
+    }
+    let mut ds = FastSlow::new(common::params(
+        serde_json::json!({"mirror": server.url("/m")}),
+    ))
+    .unwrap();
+    let d = ds.describe().unwrap();
+    let s = d.sequences.iter().find(|s| s.name == "q_low1").unwrap();
+    let dir = raw.path().join("fetched/q_low1");
+    let opts = FetchOptions {
+        retries: 1,
+        progress: Progress::Off,
+        ..FetchOptions::default()
+    };
+    for f in &s.files {
+        fetch(
+            &FileSpec {
+                url: f.url.clone(),
+                ..Default::default()
+            },
+            &dir.join(&f.filename),
+            &opts,
+        )
+        .unwrap();
+    }
+    ds.prepare(&request(&dir, &raw.path().join("out"), "q_low1"))
+        .unwrap();
+}
