@@ -59,6 +59,8 @@ pub struct Config {
     pub datasets: serde_json::Map<String, serde_json::Value>,
     /// Seconds after which an external method process is killed.
     pub method_timeout_s: u64,
+    /// Never download: a missing dataset file is an error naming its URL and local path.
+    pub offline: bool,
 }
 
 impl Default for Config {
@@ -79,6 +81,7 @@ impl Default for Config {
             baselines: Default::default(),
             datasets: Default::default(),
             method_timeout_s: 24 * 3600,
+            offline: std::env::var_os("EVENTLAB_OFFLINE").is_some_and(|v| !v.is_empty() && v != "0"),
         }
     }
 }
@@ -181,7 +184,7 @@ const KEYS: &[&str] = &[
     "threads",
     "baselines",
     "datasets",
-    "method_timeout_s",
+    "method_timeout_s", "offline",
 ];
 
 fn check_keys(v: &serde_json::Value, origin: &str) -> Result<(), ConfigError> {

@@ -177,6 +177,23 @@ fn read_track(prepared: &PreparedSequence, seq: &str) -> Result<PositionTrack, R
     }
 }
 
+/// Makes one dataset file available: present and verified, or downloaded (resumable,
+/// checksummed, atomic). Offline, a missing file names its URL and where to put it by hand.
+fn fetch_file(f: &eventlab_plugin_api::types::RemoteFile, local: &Path, offline: bool) -> Result<(), RunError> {
+    if offline && !local.is_file() {
+        return Err(err("data")(&format!(
+            "{} is not available locally and downloads are off (offline): fetch {} and place it at {}",
+            f.filename,
+            f.url,
+            local.display()
+        )));
+    }
+    let spec = eventlab_download::FileSpec { url: f.url.clone(), size: f.size, sha256: f.sha256.clone(), md5: f.md5.clone() };
+    eventlab_download::fetch(&spec, local, &eventlab_download::FetchOptions::default())
+        .map(|_| ())
+        .map_err(|e| err("data")(&format!("{e} (or fetch {} by hand and place it at {})", f.url, local.display())))
+}
+
 /// Runs every window (or event count) of the sweep; returns one outcome per entry.
 pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, RunError> {
     let started = std::time::SystemTime::now();
@@ -231,15 +248,7 @@ pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, Run
             })?;
         let raw_dir = data_root.join(seq).join("raw");
         for f in &facts.files {
-            let local = raw_dir.join(&f.filename);
-            if !local.is_file() {
-                return Err(err("data")(&format!(
-                    "{} is not available locally and this eventlab cannot download yet: fetch {} and place it at {}",
-                    f.filename,
-                    f.url,
-                    local.display()
-                )));
-            }
+            fetch_file(f, &raw_dir.join(&f.filename), cfg.offline)?;
         }
         let request = PrepareRequest {
             sequence: seq.clone(),

@@ -19,7 +19,11 @@ fn every_registry_entry_conforms_through_dlopen() {
     for entry in &resolver.registry.entries {
         let results = match entry.kind {
             Kind::Baseline => match resolver.open_baseline(&entry.name) {
-                Ok(p) => eventlab_plugin_testkit::baseline::run_suite(p.client, filter.as_deref()),
+                Ok(p) => {
+                    let overrides = eventlab_host::ops::plugins::conformance_overrides(entry, &resolver.layout)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    eventlab_plugin_testkit::baseline::run_suite_with(p.client, &overrides, filter.as_deref())
+                }
                 Err(e) => {
                     failures.push(format!("{}: {e}", entry.name));
                     continue;
@@ -27,8 +31,6 @@ fn every_registry_entry_conforms_through_dlopen() {
             },
             Kind::Dataset => match resolver.open_dataset(&entry.name) {
                 Ok(p) => {
-                    let d = p.client.instantiate(&serde_json::json!(null)).ok();
-                    let _ = d;
                     // Datasets whose sequences all need downloads are covered by their own
                     // tests with loopback stand-ins; here they must at least load and describe.
                     eventlab_plugin_testkit::dataset::run_suite(

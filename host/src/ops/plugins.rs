@@ -226,6 +226,21 @@ impl Resolver {
     }
 }
 
+/// Parameter overrides a plugin ships for the conformance suite
+/// (`<plugin folder>/tests/conformance_params.yaml`, for plugins whose defaults cannot run on
+/// the suite's small fixture); `{}` when absent.
+pub fn conformance_overrides(entry: &Entry, layout: &BuildLayout) -> Result<serde_json::Value, crate::yaml::YamlError> {
+    let dir = match &entry.source {
+        Source::Path(p) => p.clone(),
+        Source::Git { .. } => layout.git_checkout(entry),
+    };
+    let file = dir.join("tests").join("conformance_params.yaml");
+    match std::fs::read_to_string(&file) {
+        Ok(text) => crate::yaml::to_json(&text, &file),
+        Err(_) => Ok(serde_json::json!({})),
+    }
+}
+
 fn load_meta(entry: &Entry, lib: &std::path::Path, fix: &str) -> Result<PluginMeta, LoadError> {
     match entry.kind {
         Kind::Baseline => plugin::load_baseline(&entry.name, lib, fix).map(|p| p.meta),

@@ -69,20 +69,21 @@ fn context(fx: &Fixture, run: &str, seed: u64) -> Result<RunContext, String> {
     })
 }
 
-fn instance(client: &BaselineClient) -> Result<BaselineInstance, String> {
-    let params = params_from_defaults(&client.default_params_yaml(), &serde_json::json!({}))?;
+fn instance(client: &BaselineClient, overrides: &serde_json::Value) -> Result<BaselineInstance, String> {
+    let params = params_from_defaults(&client.default_params_yaml(), overrides)?;
     client.instantiate(&params).map_err(|e| e.to_string())
 }
 
 /// Runs the lifecycle once; returns the matrices read back.
 fn lifecycle(
     client: &BaselineClient,
+    overrides: &serde_json::Value,
     fx: &Fixture,
     run: &str,
     seed: u64,
 ) -> Result<Vec<ScoreMatrix>, String> {
     let ctx = context(fx, run, seed)?;
-    let mut b = instance(client)?;
+    let mut b = instance(client, overrides)?;
     b.format_data(&ctx).map_err(|e| e.to_string())?;
     match b.build_execute(&ctx).map_err(|e| e.to_string())? {
         Execution::InProcess => b.run(&ctx).map_err(|e| e.to_string())?,
@@ -157,8 +158,18 @@ fn frame_ids(path: &Path) -> Result<Vec<u32>, String> {
     Ok(f.places().iter().map(|p| p.id).collect())
 }
 
-/// Runs the suite against a loaded baseline; `filter` keeps cases whose label contains it.
+/// Runs the suite against a loaded baseline with its shipped defaults; `filter` keeps cases
+/// whose label contains it.
 pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult> {
+    run_suite_with(client, &serde_json::json!({}), filter)
+}
+
+/// Runs the suite with parameter `overrides` merged over the defaults (a plugin whose
+/// defaults cannot fit the suite's small fixture ships them in
+/// `tests/conformance_params.yaml`; `eventlab test-plugin` reads that file).
+pub fn run_suite_with(client: BaselineClient, overrides: &serde_json::Value, filter: Option<&str>) -> Vec<CaseResult> {
+    let overrides = if overrides.is_object() { overrides.clone() } else { serde_json::json!({}) };
+    let overrides = &overrides;
     let info = client.info();
     let name = info.name.as_str().to_string();
     let prefix = format!("kind=baseline plugin={name}");
@@ -210,7 +221,7 @@ pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult
                 other => Err(format!("params schema is not a JSON object: {other}")),
             }),
         ),
-        ("defaults", Box::new(|| instance(&client).map(|_| ()))),
+        ("defaults", Box::new(|| instance(&client, overrides).map(|_| ()))),
         (
             "invalid-params",
             Box::new(|| {
@@ -232,14 +243,14 @@ pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult
         ),
         (
             "lifecycle",
-            Box::new(|| lifecycle(&client, get_fx()?, "lifecycle", 7).map(|_| ())),
+            Box::new(|| lifecycle(&client, overrides, get_fx()?, "lifecycle", 7).map(|_| ())),
         ),
         (
             "determinism",
             Box::new(|| {
                 let fx = get_fx()?;
-                let a = lifecycle(&client, fx, "det-a", 11)?;
-                let b = lifecycle(&client, fx, "det-b", 11)?;
+                let a = lifecycle(&client, overrides, fx, "det-a", 11)?;
+                let b = lifecycle(&client, overrides, fx, "det-b", 11)?;
                 let same = a.len() == b.len()
                     && a.iter().zip(&b).all(|(x, y)| {
                         x.data
@@ -260,8 +271,13 @@ pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult
 
 /// In-process entry point for a plugin's `tests/conformance.rs`.
 pub fn assert_conforms(root: fn() -> BaselineMod_Ref) {
+    assert_conforms_with(root, &serde_json::json!({}));
+}
+
+/// In-process entry point with parameter overrides merged over the defaults.
+pub fn assert_conforms_with(root: fn() -> BaselineMod_Ref, overrides: &serde_json::Value) {
     let filter = std::env::var("EVENTLAB_CONFORMANCE_FILTER").ok();
-    let results = run_suite(BaselineClient::new(root()), filter.as_deref());
+    let results = run_suite_with(BaselineClient::new(root()), overrides, filter.as_deref());
     for r in &results {
         println!("{r}");
     }
