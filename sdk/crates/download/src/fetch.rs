@@ -97,7 +97,6 @@ pub fn fetch(
     sha256 = sha256.map(|s| s.to_ascii_lowercase());
 
     let part = part_path(dest);
-    let had_part = part.is_file();
     let transfer = Transfer {
         client: &client,
         url: &download_url,
@@ -107,7 +106,7 @@ pub fn fetch(
         opts,
     };
     let (mut done, mut attempts) = with_retries(opts, dest, &download_url, || transfer.attempt())?;
-    let mut resumed = done.resumed && had_part;
+    let mut resumed = done.resumed;
     let mut digest = digest_file(&part)?;
     let mut mismatch = first_mismatch(&digest, size, sha256.as_deref(), md5.as_deref());
     if mismatch.is_some() && resumed {

@@ -107,7 +107,8 @@ pub struct FetchReport {
     pub downloaded: u64,
     /// The file was already present and verified; nothing was transferred.
     pub already_present: bool,
-    /// The transfer continued an earlier partial file (`<dest>.part`).
+    /// The last attempt continued bytes already in `<dest>.part` (left by an earlier
+    /// call or by an earlier attempt of this one) with a Range request.
     pub resumed: bool,
     /// HTTP attempts made (0 when already present).
     pub attempts: u32,

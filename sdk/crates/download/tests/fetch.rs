@@ -96,6 +96,7 @@ fn dropped_connection_is_retried_and_resumed() {
     let r = fetch(&spec(server.url("/f"), &body), &dest, &opts()).unwrap();
     assert_eq!(std::fs::read(&dest).unwrap(), body);
     assert_eq!(r.attempts, 2);
+    assert!(r.resumed, "the second attempt continued the partial file");
     let seen = server.seen();
     assert_eq!(seen.len(), 2);
     assert_eq!(seen[0].range, None);
