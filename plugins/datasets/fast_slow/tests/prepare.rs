@@ -144,3 +144,39 @@ fn fetched_over_http_with_eventlab_download_then_prepared() {
     ds.prepare(&request(&dir, &raw.path().join("out"), "q_low1"))
         .unwrap();
 }
+
+#[test]
+fn a_parquet_event_table_is_converted_and_reused() {
+    let raw = tempfile::tempdir().unwrap();
+    let dir = raw.path().join("q_med4");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ev = common::davis346_events();
+    common::write_events_parquet(&dir.join("c_m_qry_events.parquet"), &ev);
+    let (t, x, y) = common::odometry_for(&ev);
+    common::write_odometry(&dir.join("c_m_qry_odom.parquet"), &t, &x, &y);
+    let mut ds = FastSlow::new(common::params(serde_json::json!({}))).unwrap();
+    let out = raw.path().join("out");
+    let p = ds.prepare(&request(&dir, &out, "q_med4")).unwrap();
+    assert!(p.layout.is_none(), "the standard layout");
+    assert_eq!(p.events_path, out.join("events.h5"));
+    let mut reader = EventReader::open(&p.events_path).unwrap();
+    assert_eq!(reader.len(), common::SAMPLE_EVENTS as u64);
+    let all = reader.read_range(0..reader.len()).unwrap();
+    assert_eq!(
+        (all.t, all.x, all.y, all.p),
+        (ev.t.clone(), ev.x.clone(), ev.y.clone(), ev.p.clone())
+    );
+    // A second prepare reuses the conversion (same bytes, same modification time).
+    let before = std::fs::metadata(&p.events_path)
+        .unwrap()
+        .modified()
+        .unwrap();
+    ds.prepare(&request(&dir, &out, "q_med4")).unwrap();
+    assert_eq!(
+        std::fs::metadata(&p.events_path)
+            .unwrap()
+            .modified()
+            .unwrap(),
+        before
+    );
+}

@@ -113,3 +113,44 @@ pub fn params(overrides: serde_json::Value) -> Params {
     let json = eventlab_plugin_testkit::params_from_defaults(yaml, &overrides).unwrap();
     serde_json::from_value(json).unwrap()
 }
+
+/// A parquet event table `{t INT64 µs, x INT32, y INT32, p INT32}`, in row groups of 20000.
+pub fn write_events_parquet(path: &Path, ev: &EventChunk) {
+    use parquet::data_type::{Int32Type, Int64Type};
+    let schema = Arc::new(
+        parse_message_type(
+            "message events { REQUIRED INT64 t; REQUIRED INT32 x; REQUIRED INT32 y; REQUIRED INT32 p; }",
+        )
+        .unwrap(),
+    );
+    let file = std::fs::File::create(path).unwrap();
+    let mut writer =
+        SerializedFileWriter::new(file, schema, Arc::new(WriterProperties::builder().build()))
+            .unwrap();
+    for start in (0..ev.len()).step_by(20_000) {
+        let end = (start + 20_000).min(ev.len());
+        let mut rg = writer.next_row_group().unwrap();
+        let mut col = rg.next_column().unwrap().unwrap();
+        col.typed::<Int64Type>()
+            .write_batch(&ev.t[start..end], None, None)
+            .unwrap();
+        col.close().unwrap();
+        let ints = [
+            ev.x[start..end]
+                .iter()
+                .map(|&v| i32::from(v))
+                .collect::<Vec<_>>(),
+            ev.y[start..end].iter().map(|&v| i32::from(v)).collect(),
+            ev.p[start..end].iter().map(|&v| i32::from(v)).collect(),
+        ];
+        for values in ints {
+            let mut col = rg.next_column().unwrap().unwrap();
+            col.typed::<Int32Type>()
+                .write_batch(&values, None, None)
+                .unwrap();
+            col.close().unwrap();
+        }
+        rg.close().unwrap();
+    }
+    writer.close().unwrap();
+}
