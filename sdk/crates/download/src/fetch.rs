@@ -9,7 +9,7 @@ use reqwest::header::AUTHORIZATION;
 use crate::error::{write_error, DownloadError};
 use crate::spec::{FetchOptions, FetchReport, FileSpec};
 use crate::transfer::{describe, AttemptError, Transfer};
-use crate::verify::{digest_file, first_mismatch, normalise_hex, FileDigest};
+use crate::verify::{digest_file, first_mismatch, normalise_hex, FileDigest, StreamDigest};
 use crate::zenodo::{api_url, parse_zenodo_url, resolve_in_record};
 
 /// `<dest>.part`: where the bytes arrive before the final rename.
@@ -105,18 +105,23 @@ pub fn fetch(
         expected_size: size,
         opts,
     };
-    let (mut done, mut attempts) = with_retries(opts, dest, &download_url, || transfer.attempt())?;
+    let mut streamed = None;
+    let (mut done, mut attempts) = with_retries(opts, dest, &download_url, || {
+        transfer.attempt(&mut streamed)
+    })?;
     let mut resumed = done.resumed;
-    let mut digest = digest_file(&part)?;
+    let mut digest = final_digest(&part, streamed.take())?;
     let mut mismatch = first_mismatch(&digest, size, sha256.as_deref(), md5.as_deref());
     if mismatch.is_some() && resumed {
         // The earlier partial file may have been damaged: one fresh download.
         remove_part(&part, &download_url)?;
-        let (fresh, more) = with_retries(opts, dest, &download_url, || transfer.attempt())?;
+        let (fresh, more) = with_retries(opts, dest, &download_url, || {
+            transfer.attempt(&mut streamed)
+        })?;
         done = fresh;
         attempts += more;
         resumed = false;
-        digest = digest_file(&part)?;
+        digest = final_digest(&part, streamed.take())?;
         mismatch = first_mismatch(&digest, size, sha256.as_deref(), md5.as_deref());
     }
     if let Some((algorithm, expected, actual)) = mismatch {
@@ -169,6 +174,21 @@ fn report(
         attempts,
         sha256: digest.sha256,
         md5: digest.md5,
+    }
+}
+
+/// The digest hashed during the transfer when it covers the whole partial file, else one
+/// read of the file.
+fn final_digest(part: &Path, streamed: Option<StreamDigest>) -> Result<FileDigest, DownloadError> {
+    let size = std::fs::metadata(part)
+        .map_err(|source| DownloadError::Read {
+            path: part.to_path_buf(),
+            source,
+        })?
+        .len();
+    match streamed {
+        Some(d) if d.len() == size => Ok(d.finish()),
+        _ => digest_file(part),
     }
 }
 

@@ -14,6 +14,7 @@ use reqwest::StatusCode;
 use crate::error::{write_error, DownloadError};
 use crate::progress::ProgressBar;
 use crate::spec::FetchOptions;
+use crate::verify::StreamDigest;
 
 /// Read buffer (the original used 1 MiB chunks too).
 const BUFFER: usize = 1 << 20;
@@ -56,8 +57,12 @@ impl Transfer<'_> {
             .map_err(|e| self.write_err(e))
     }
 
-    /// Runs one attempt.
-    pub(crate) fn attempt(&self) -> Result<AttemptDone, AttemptError> {
+    /// Runs one attempt. `digest` follows the partial file's bytes across attempts: it is
+    /// rebuilt from the file when an attempt starts elsewhere than where it stands.
+    pub(crate) fn attempt(
+        &self,
+        digest: &mut Option<StreamDigest>,
+    ) -> Result<AttemptDone, AttemptError> {
         let mut have = std::fs::metadata(self.part).map(|m| m.len()).unwrap_or(0);
         if let Some(size) = self.expected_size {
             if have == size {
@@ -143,6 +148,14 @@ impl Transfer<'_> {
         }
         .map_err(|e| self.write_err(e))?;
         let start = if append { have } else { 0 };
+        if digest.as_ref().map(StreamDigest::len) != Some(start) {
+            *digest = Some(if start == 0 {
+                StreamDigest::new()
+            } else {
+                StreamDigest::of_prefix(self.part, start).map_err(AttemptError::Fatal)?
+            });
+        }
+        let hasher = digest.get_or_insert_with(StreamDigest::new);
         let total = total.or(self.expected_size);
         let label = self
             .dest
@@ -166,6 +179,7 @@ impl Transfer<'_> {
                 }
             };
             file.write_all(&buf[..n]).map_err(|e| self.write_err(e))?;
+            hasher.update(&buf[..n]);
             done += n as u64;
             bar.update(done);
         }

@@ -51,6 +51,67 @@ pub fn digest_file(path: &Path) -> Result<FileDigest, DownloadError> {
     })
 }
 
+/// SHA-256 and MD5 of bytes as they are written, so a fresh download needs no second read.
+pub(crate) struct StreamDigest {
+    sha: Sha256,
+    md5: Md5,
+    len: u64,
+}
+
+impl StreamDigest {
+    /// Nothing hashed yet.
+    pub(crate) fn new() -> Self {
+        Self {
+            sha: Sha256::new(),
+            md5: Md5::new(),
+            len: 0,
+        }
+    }
+
+    /// The first `len` bytes of `path` hashed (the part of a file an attempt continues).
+    pub(crate) fn of_prefix(path: &Path, len: u64) -> Result<Self, DownloadError> {
+        let read_err = |source| DownloadError::Read {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = std::fs::File::open(path).map_err(read_err)?;
+        let mut d = Self::new();
+        let mut reader = file.take(len);
+        let mut buf = vec![0u8; 1 << 20];
+        loop {
+            let n = match reader.read(&mut buf) {
+                Ok(0) => break,
+                Ok(n) => n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(read_err(e)),
+            };
+            d.update(&buf[..n]);
+        }
+        Ok(d)
+    }
+
+    /// Adds bytes.
+    pub(crate) fn update(&mut self, bytes: &[u8]) {
+        self.sha.update(bytes);
+        self.md5.update(bytes);
+        self.len += bytes.len() as u64;
+    }
+
+    /// Bytes hashed so far.
+    pub(crate) fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// The digests.
+    pub(crate) fn finish(self) -> FileDigest {
+        FileDigest {
+            size: self.len,
+            sha256: hex::encode(self.sha.finalize()),
+            md5: hex::encode(self.md5.finalize()),
+        }
+    }
+}
+
 /// Normalises a published hex checksum (trims, lowercases, drops an `md5:`/`sha256:`
 /// prefix) and checks its length; `None` passes through.
 pub(crate) fn normalise_hex(
@@ -115,6 +176,18 @@ mod tests {
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
         );
         assert_eq!(d.md5, "900150983cd24fb0d6963f7d28e17f72");
+    }
+
+    #[test]
+    fn streamed_digest_equals_the_file_digest() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("f");
+        let bytes: Vec<u8> = (0..3_000_000u32).map(|i| (i * 7 % 251) as u8).collect();
+        std::fs::write(&p, &bytes).unwrap();
+        let mut d = StreamDigest::of_prefix(&p, 1_234_567).unwrap();
+        assert_eq!(d.len(), 1_234_567);
+        d.update(&bytes[1_234_567..]);
+        assert_eq!(d.finish(), digest_file(&p).unwrap());
     }
 
     #[test]

@@ -79,6 +79,11 @@ fn partial_file_is_resumed_with_range() {
     assert_eq!(std::fs::read(&dest).unwrap(), body);
     assert!(r.resumed);
     assert_eq!(r.downloaded, (body.len() - cut) as u64);
+    // One attempt: the digest over the kept prefix plus the new bytes verified at once.
+    assert_eq!(
+        (r.attempts, r.sha256.as_str()),
+        (1, sha256_hex(&body).as_str())
+    );
     assert_eq!(
         server.seen()[0].range.as_deref(),
         Some(format!("bytes={cut}-").as_str())
@@ -119,6 +124,7 @@ fn server_that_ignores_range_restarts_the_file() {
     let r = fetch(&spec(server.url("/e"), &body), &dest, &opts()).unwrap();
     assert_eq!(std::fs::read(&dest).unwrap(), body);
     assert!(!r.resumed);
+    assert_eq!((r.attempts, r.md5.as_str()), (1, md5_hex(&body).as_str()));
     assert_eq!(server.seen()[0].range.as_deref(), Some("bytes=5000-"));
 }
 
