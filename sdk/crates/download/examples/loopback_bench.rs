@@ -6,6 +6,7 @@
 //! - floor: a raw TCP read of the response copied into a file (no HTTP parsing, no hashing);
 //! - fetch: eventlab-download with the SHA-256 and MD5 known (transfer, fsync, one digest pass, rename);
 //! - digest: `digest_file` alone on the result (the verification share).
+//!
 //! Ratios are against the floor, measured in the same process.
 
 use std::io::{BufRead, BufReader, Read, Write};
