@@ -4,17 +4,17 @@ use std::path::Path;
 
 use eventlab_tests::{run_eventlab, text, workspace_root};
 
-fn copy_tree(src: &Path, dst: &Path) {
+fn copy_tree(src: &Path, dst: &Path, top: bool) {
     std::fs::create_dir_all(dst).unwrap();
     for e in std::fs::read_dir(src).unwrap().flatten() {
         let name = e.file_name();
         let n = name.to_string_lossy();
-        if n == "target" || n.starts_with('.') || n == "results" || n == "datasets" {
+        if n == "target" || n.starts_with('.') || (top && (n == "results" || n == "datasets")) {
             continue;
         }
         let to = dst.join(&name);
         if e.path().is_dir() {
-            copy_tree(&e.path(), &to);
+            copy_tree(&e.path(), &to, false);
         } else {
             std::fs::copy(e.path(), &to).unwrap();
         }
@@ -144,7 +144,7 @@ fn unknown_names_and_bad_config_are_clear_errors() {
 fn new_plugins_build_and_conform_in_a_scratch_copy() {
     let root = workspace_root();
     let scratch = tempfile::tempdir().unwrap();
-    copy_tree(&root, scratch.path());
+    copy_tree(&root, scratch.path(), true);
     let target = eventlab_tests::profile_dir()
         .parent()
         .unwrap()

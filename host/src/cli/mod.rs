@@ -1,5 +1,6 @@
 //! Argument definitions and dispatch. Help text comes from the doc comments.
 
+mod bench;
 mod data;
 mod metrics;
 mod new_plugin;
@@ -36,6 +37,8 @@ pub enum Command {
     Data(data::Args),
     /// Build the spreadsheet, CSV, plots and HTML page from run directories.
     Report(report::Args),
+    /// Benchmarks that print ratios against peers run in the same process.
+    Bench(bench::Args),
     /// List, check, build or describe plugins.
     Plugins(plugins::Args),
     /// Scaffold a new baseline or dataset plugin (one folder, one registry line).
@@ -71,6 +74,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<i32> {
         Command::Metrics(a) => metrics::exec(a),
         Command::Data(a) => data::exec(a),
         Command::Report(a) => report::exec(a),
+        Command::Bench(a) => bench::exec(a),
         Command::Plugins(a) => plugins::exec(a),
         Command::NewPlugin(a) => new_plugin::exec(a),
         Command::TestPlugin(a) => test_plugin::exec(a),

@@ -64,12 +64,12 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T, PluginError>) -> RResult<
             let msg = payload_message(payload.as_ref());
             let at = LAST_LOCATION
                 .with(|c| c.take())
-                .map(|(f, l)| format!(" at {f}:{l}"))
+                .map(|(f, l)| format!(" ({f}:{l})"))
                 .unwrap_or_default();
             RResult::RErr(
                 PluginError::new(
                     ErrorCode::PANICKED,
-                    format!("the plugin panicked{at}: {msg}"),
+                    format!("the plugin panicked: {msg}{at}"),
                 )
                 .with_hint(
                     "this is a bug in the plugin; report it to its authors with the run's log",
