@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo build --release -q -p eventlab-host -p eventlab-dataset-synthetic -p eventlab-baseline-sparse-event
-./target/release/eventlab run sparse_event synthetic day night "$@"
+./target/release/eventlab run sparse_event synthetic day day2 --set ground_truth_tolerance=25 "$@"

@@ -30,7 +30,10 @@ pub fn write_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), AtomicWriteError> {
-    let err = |e| AtomicWriteError { path: path.to_path_buf(), source: e };
+    let err = |e| AtomicWriteError {
+        path: path.to_path_buf(),
+        source: e,
+    };
     let dir = parent_of(path);
     std::fs::create_dir_all(dir).map_err(err)?;
     let tmp = tempfile::Builder::new()
@@ -64,12 +67,26 @@ pub struct TempPath {
 impl TempPath {
     /// Reserves a temporary name beside `dest`, creating the folder if needed.
     pub fn beside(dest: &Path) -> Result<Self, AtomicWriteError> {
-        let err = |e| AtomicWriteError { path: dest.to_path_buf(), source: e };
+        let err = |e| AtomicWriteError {
+            path: dest.to_path_buf(),
+            source: e,
+        };
         let dir = parent_of(dest);
         std::fs::create_dir_all(dir).map_err(err)?;
-        let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = dir.join(format!(".{name}.{}.{}.partial", std::process::id(), unique_suffix()));
-        Ok(Self { tmp, dest: dest.to_path_buf(), done: false })
+        let name = dest
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = dir.join(format!(
+            ".{name}.{}.{}.partial",
+            std::process::id(),
+            unique_suffix()
+        ));
+        Ok(Self {
+            tmp,
+            dest: dest.to_path_buf(),
+            done: false,
+        })
     }
     /// The temporary path to write to.
     pub fn path(&self) -> &Path {
@@ -77,7 +94,10 @@ impl TempPath {
     }
     /// Renames the temporary file (or directory) to the destination.
     pub fn persist(mut self) -> Result<(), AtomicWriteError> {
-        let err = |e| AtomicWriteError { path: self.dest.clone(), source: e };
+        let err = |e| AtomicWriteError {
+            path: self.dest.clone(),
+            source: e,
+        };
         if let Ok(f) = std::fs::File::open(&self.tmp) {
             if f.metadata().map(|m| m.is_file()).unwrap_or(false) {
                 f.sync_all().map_err(err)?;

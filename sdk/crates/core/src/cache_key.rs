@@ -22,8 +22,10 @@ impl CacheKey {
     /// version when the cached format changes, so old entries are never read.
     pub fn new(kind: &str, version: u32) -> Self {
         let mut k = Self::default();
-        k.parts.push(("kind".into(), serde_json::Value::String(kind.into())));
-        k.parts.push(("version".into(), serde_json::Value::from(version)));
+        k.parts
+            .push(("kind".into(), serde_json::Value::String(kind.into())));
+        k.parts
+            .push(("version".into(), serde_json::Value::from(version)));
         k
     }
 
@@ -62,7 +64,9 @@ fn canonical(v: serde_json::Value) -> serde_json::Value {
             entries.sort_by(|a, b| a.0.cmp(&b.0));
             serde_json::Value::Object(entries.into_iter().collect())
         }
-        serde_json::Value::Array(a) => serde_json::Value::Array(a.into_iter().map(canonical).collect()),
+        serde_json::Value::Array(a) => {
+            serde_json::Value::Array(a.into_iter().map(canonical).collect())
+        }
         other => other,
     }
 }
@@ -93,12 +97,24 @@ mod tests {
 
     #[test]
     fn key_is_order_independent_and_sensitive() {
-        let a = CacheKey::new("frames", 1).part("w", &33).part("src", &"abc");
-        let b = CacheKey::new("frames", 1).part("src", &"abc").part("w", &33);
-        let c = CacheKey::new("frames", 1).part("src", &"abc").part("w", &34);
+        let a = CacheKey::new("frames", 1)
+            .part("w", &33)
+            .part("src", &"abc");
+        let b = CacheKey::new("frames", 1)
+            .part("src", &"abc")
+            .part("w", &33);
+        let c = CacheKey::new("frames", 1)
+            .part("src", &"abc")
+            .part("w", &34);
         assert_eq!(a.hex(), b.hex());
         assert_ne!(a.hex(), c.hex());
-        assert_ne!(a.hex(), CacheKey::new("frames", 2).part("w", &33).part("src", &"abc").hex());
+        assert_ne!(
+            a.hex(),
+            CacheKey::new("frames", 2)
+                .part("w", &33)
+                .part("src", &"abc")
+                .hex()
+        );
         assert_eq!(a.short().len(), 16);
     }
 }

@@ -129,7 +129,11 @@ impl MemorySource {
             n_events: Some(events.len() as u64),
             t_range,
         };
-        Self { events, info, pos: 0 }
+        Self {
+            events,
+            info,
+            pos: 0,
+        }
     }
 }
 

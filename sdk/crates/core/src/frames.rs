@@ -75,10 +75,12 @@ impl FrameAccess for MemoryFrames {
     fn read_frame(&mut self, i: usize, out: &mut Vec<u32>) -> Result<(), FrameAccessError> {
         let n = self.channels * self.sensor.pixels();
         let start = i * n;
-        let frame = self
-            .counts
-            .get(start..start + n)
-            .ok_or_else(|| FrameAccessError(format!("frame {i} out of range ({} frames)", self.places.len())))?;
+        let frame = self.counts.get(start..start + n).ok_or_else(|| {
+            FrameAccessError(format!(
+                "frame {i} out of range ({} frames)",
+                self.places.len()
+            ))
+        })?;
         out.clear();
         out.extend_from_slice(frame);
         Ok(())

@@ -40,7 +40,9 @@ impl std::str::FromStr for MatrixKind {
         match s {
             "distance" => Ok(Self::Distance),
             "similarity" => Ok(Self::Similarity),
-            other => Err(format!("unknown matrix kind {other:?}: expected distance or similarity")),
+            other => Err(format!(
+                "unknown matrix kind {other:?}: expected distance or similarity"
+            )),
         }
     }
 }
@@ -119,7 +121,11 @@ pub fn sidecar_path(matrix: &Path) -> PathBuf {
 impl ScoreMatrix {
     /// A matrix with consecutive place ids 0..n.
     pub fn new(n_ref: usize, n_query: usize, data: Vec<f32>, kind: MatrixKind) -> Self {
-        assert_eq!(data.len(), n_ref * n_query, "matrix data does not match its shape");
+        assert_eq!(
+            data.len(),
+            n_ref * n_query,
+            "matrix data does not match its shape"
+        );
         Self {
             n_ref,
             n_query,
@@ -158,14 +164,22 @@ impl ScoreMatrix {
     /// Reads a matrix and its sidecar. A float64 matrix is accepted and narrowed to f32.
     pub fn read(path: &Path) -> Result<Self, MatrixError> {
         let sc_path = sidecar_path(path);
-        let text = std::fs::read_to_string(&sc_path)
-            .map_err(|e| MatrixError::Sidecar { path: sc_path.clone(), reason: e.to_string() })?;
-        let sidecar: MatrixSidecar = serde_json::from_str(&text)
-            .map_err(|e| MatrixError::Sidecar { path: sc_path.clone(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(&sc_path).map_err(|e| MatrixError::Sidecar {
+            path: sc_path.clone(),
+            reason: e.to_string(),
+        })?;
+        let sidecar: MatrixSidecar =
+            serde_json::from_str(&text).map_err(|e| MatrixError::Sidecar {
+                path: sc_path.clone(),
+                reason: e.to_string(),
+            })?;
         if sidecar.orientation != ORIENTATION {
             return Err(MatrixError::Sidecar {
                 path: sc_path,
-                reason: format!("orientation {:?} is not {ORIENTATION:?}", sidecar.orientation),
+                reason: format!(
+                    "orientation {:?} is not {ORIENTATION:?}",
+                    sidecar.orientation
+                ),
             });
         }
         let mut m = Self::read_bare(path, sidecar.kind)?;

@@ -112,7 +112,10 @@ pub struct NpyHeader {
 }
 
 fn format_err(path: &Path, reason: impl Into<String>) -> NpyError {
-    NpyError::Format { path: path.to_path_buf(), reason: reason.into() }
+    NpyError::Format {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
 }
 
 /// Encodes a header dictionary with padding to a multiple of 64 bytes.
@@ -122,12 +125,20 @@ fn encode_header(descr: &str, shape: &[usize]) -> Vec<u8> {
         1 => format!("({},)", shape[0]),
         _ => format!(
             "({})",
-            shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
+            shape
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     };
     let dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape_str}, }}");
     // Version 1.0 if the header fits in u16, else 2.0.
-    let (version, len_bytes) = if dict.len() + 1 + 10 < 65_000 { (1u8, 2usize) } else { (2u8, 4usize) };
+    let (version, len_bytes) = if dict.len() + 1 + 10 < 65_000 {
+        (1u8, 2usize)
+    } else {
+        (2u8, 4usize)
+    };
     let preamble = 6 + 2 + len_bytes;
     let total = (preamble + dict.len() + 1).div_ceil(64) * 64;
     let pad = total - preamble - dict.len() - 1;
@@ -161,7 +172,12 @@ fn parse_header_dict(path: &Path, dict: &str) -> Result<NpyHeader, NpyError> {
     let descr = descr_rest
         .strip_prefix('\'')
         .and_then(|r| r.split('\'').next())
-        .ok_or_else(|| format_err(path, "descr is not a simple dtype string (structured arrays are not supported)"))?
+        .ok_or_else(|| {
+            format_err(
+                path,
+                "descr is not a simple dtype string (structured arrays are not supported)",
+            )
+        })?
         .to_string();
     let fortran_order = value_of("fortran_order")?.starts_with("True");
     let shape_rest = value_of("shape")?;
@@ -181,14 +197,23 @@ fn parse_header_dict(path: &Path, dict: &str) -> Result<NpyHeader, NpyError> {
             .map_err(|_| format_err(path, format!("shape entry {part:?} is not a number")))?;
         shape.push(d);
     }
-    Ok(NpyHeader { descr, fortran_order, shape })
+    Ok(NpyHeader {
+        descr,
+        fortran_order,
+        shape,
+    })
 }
 
 /// Reads the header of `reader`, leaving it positioned at the first data byte.
 pub fn read_header(path: &Path, reader: &mut impl Read) -> Result<NpyHeader, NpyError> {
-    let io = |e| NpyError::Io { path: path.to_path_buf(), source: e };
+    let io = |e| NpyError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    };
     let mut magic = [0u8; 8];
-    reader.read_exact(&mut magic).map_err(|_| format_err(path, "file is shorter than the .npy magic"))?;
+    reader
+        .read_exact(&mut magic)
+        .map_err(|_| format_err(path, "file is shorter than the .npy magic"))?;
     if &magic[..6] != b"\x93NUMPY" {
         return Err(format_err(path, "missing \\x93NUMPY magic"));
     }
@@ -206,10 +231,15 @@ pub fn read_header(path: &Path, reader: &mut impl Read) -> Result<NpyHeader, Npy
         v => return Err(format_err(path, format!("unsupported format version {v}"))),
     };
     if hlen > 1 << 24 {
-        return Err(format_err(path, format!("header length {hlen} is implausible")));
+        return Err(format_err(
+            path,
+            format!("header length {hlen} is implausible"),
+        ));
     }
     let mut dict = vec![0u8; hlen];
-    reader.read_exact(&mut dict).map_err(|_| format_err(path, "header is truncated"))?;
+    reader
+        .read_exact(&mut dict)
+        .map_err(|_| format_err(path, "header is truncated"))?;
     let dict = String::from_utf8(dict).map_err(|_| format_err(path, "header is not text"))?;
     parse_header_dict(path, &dict)
 }
@@ -217,16 +247,26 @@ pub fn read_header(path: &Path, reader: &mut impl Read) -> Result<NpyHeader, Npy
 /// Reads a whole `.npy` file whose dtype is `T`.
 pub fn read<T: NpyElement>(path: impl AsRef<Path>) -> Result<NpyArray<T>, NpyError> {
     let path = path.as_ref();
-    let file = std::fs::File::open(path).map_err(|e| NpyError::Io { path: path.to_path_buf(), source: e })?;
+    let file = std::fs::File::open(path).map_err(|e| NpyError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
     let mut reader = std::io::BufReader::new(file);
     let header = read_header(path, &mut reader)?;
     if header.fortran_order {
-        return Err(format_err(path, "Fortran-order arrays are not supported; save with np.ascontiguousarray"));
+        return Err(format_err(
+            path,
+            "Fortran-order arrays are not supported; save with np.ascontiguousarray",
+        ));
     }
     let descr_ok = header.descr == T::DESCR
         || (T::SIZE == 1 && header.descr.trim_start_matches(['|', '<']) == &T::DESCR[1..]);
     if !descr_ok {
-        return Err(NpyError::Dtype { path: path.to_path_buf(), found: header.descr, expected: T::DESCR });
+        return Err(NpyError::Dtype {
+            path: path.to_path_buf(),
+            found: header.descr,
+            expected: T::DESCR,
+        });
     }
     let n: usize = header
         .shape
@@ -237,17 +277,28 @@ pub fn read<T: NpyElement>(path: impl AsRef<Path>) -> Result<NpyArray<T>, NpyErr
         .checked_mul(T::SIZE)
         .ok_or_else(|| format_err(path, "size overflows"))?;
     let mut bytes = Vec::new();
-    reader
-        .read_to_end(&mut bytes)
-        .map_err(|e| NpyError::Io { path: path.to_path_buf(), source: e })?;
+    reader.read_to_end(&mut bytes).map_err(|e| NpyError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
     if bytes.len() < nbytes {
         return Err(format_err(
             path,
-            format!("data is truncated: shape {:?} needs {nbytes} bytes, found {}", header.shape, bytes.len()),
+            format!(
+                "data is truncated: shape {:?} needs {nbytes} bytes, found {}",
+                header.shape,
+                bytes.len()
+            ),
         ));
     }
-    let data = bytes[..nbytes].chunks_exact(T::SIZE).map(T::from_le).collect();
-    Ok(NpyArray { shape: header.shape, data })
+    let data = bytes[..nbytes]
+        .chunks_exact(T::SIZE)
+        .map(T::from_le)
+        .collect();
+    Ok(NpyArray {
+        shape: header.shape,
+        data,
+    })
 }
 
 /// Encodes an array as `.npy` bytes.
@@ -264,8 +315,16 @@ pub fn encode<T: NpyElement>(shape: &[usize], data: &[T]) -> Vec<u8> {
 ///
 /// # Panics
 /// Panics if the product of `shape` is not `data.len()` (a programming error).
-pub fn write<T: NpyElement>(path: impl AsRef<Path>, shape: &[usize], data: &[T]) -> Result<(), NpyError> {
-    assert_eq!(shape.iter().product::<usize>(), data.len(), "npy shape does not match data length");
+pub fn write<T: NpyElement>(
+    path: impl AsRef<Path>,
+    shape: &[usize],
+    data: &[T],
+) -> Result<(), NpyError> {
+    assert_eq!(
+        shape.iter().product::<usize>(),
+        data.len(),
+        "npy shape does not match data length"
+    );
     let path = path.as_ref();
     atomic::write_with(path, |w| {
         w.write_all(&encode_header(T::DESCR, shape))?;

@@ -92,7 +92,9 @@ impl FromStr for TimeUnit {
             "us" | "µs" | "microsecond" | "microseconds" => Ok(TimeUnit::Us),
             "ms" | "millisecond" | "milliseconds" => Ok(TimeUnit::Ms),
             "s" | "sec" | "second" | "seconds" => Ok(TimeUnit::S),
-            _ => Err(UnknownTimeUnit { given: s.to_string() }),
+            _ => Err(UnknownTimeUnit {
+                given: s.to_string(),
+            }),
         }
     }
 }
@@ -129,7 +131,10 @@ mod tests {
         assert_eq!(TimeUnit::Ms.convert(3, TimeUnit::Us), 3000);
         assert_eq!(TimeUnit::Us.convert(-1, TimeUnit::Ms), -1);
         assert_eq!(TimeUnit::Ns.from_millis(33.0), 33_000_000);
-        let q = Quantity { value: 2.0, unit: TimeUnit::S };
+        let q = Quantity {
+            value: 2.0,
+            unit: TimeUnit::S,
+        };
         assert_eq!(q.ticks(TimeUnit::Us), 2_000_000);
     }
 }
