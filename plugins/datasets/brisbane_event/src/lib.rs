@@ -330,7 +330,7 @@ impl Dataset for BrisbaneEvent {
             origin: None,
             strict: false,
         };
-        let (track, _report) =
+        let (track, report) =
             read_nmea(&nmea, &options).map_err(|e| PluginError::bad_data(e.to_string()))?;
         std::fs::create_dir_all(&request.out_dir).map_err(|e| {
             PluginError::io(format!("cannot create {}: {e}", request.out_dir.display()))
@@ -341,7 +341,8 @@ impl Dataset for BrisbaneEvent {
             path,
             format: "standard_csv".into(),
             time_offset: None,
-            options: serde_json::Value::Null,
+            // What the log held, so skipped or corrupt lines are visible in the results.
+            options: serde_json::json!({ "nmea": report }),
         }))
     }
 }

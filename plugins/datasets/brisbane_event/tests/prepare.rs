@@ -54,7 +54,10 @@ fn hdf5_is_read_in_place_with_video_offset_and_gps_track() {
     // The video (and the first GPS fix) begins one second after the first event.
     let off = p.start_offset.unwrap();
     assert_eq!((off.value, off.unit), (1e9, TimeUnitName::Ns));
-    let track = eventlab_groundtruth::read_track_csv(&p.track.unwrap().path).unwrap();
+    let track_ref = p.track.unwrap();
+    assert_eq!(track_ref.options["nmea"]["rmc"], 30);
+    assert_eq!(track_ref.options["nmea"]["bad_checksum"], 0);
+    let track = eventlab_groundtruth::read_track_csv(&track_ref.path).unwrap();
     assert_eq!(track.time_unit, TimeUnit::Ns);
     assert_eq!(track.len(), 30);
     assert_eq!(track.t[0], common::SUNSET1_VIDEO_NS);
