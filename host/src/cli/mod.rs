@@ -1,5 +1,6 @@
 //! Argument definitions and dispatch. Help text comes from the doc comments.
 
+mod batch;
 mod bench;
 mod data;
 mod metrics;
@@ -37,6 +38,8 @@ pub enum Command {
     Data(data::Args),
     /// Build the spreadsheet, CSV, plots and HTML page from run directories.
     Report(report::Args),
+    /// Batches of experiments (batch.yaml): plan, run locally or on Slurm, status.
+    Batch(batch::Args),
     /// Benchmarks that print ratios against peers run in the same process.
     Bench(bench::Args),
     /// List, check, build or describe plugins.
@@ -74,6 +77,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<i32> {
         Command::Metrics(a) => metrics::exec(a),
         Command::Data(a) => data::exec(a),
         Command::Report(a) => report::exec(a),
+        Command::Batch(a) => batch::exec(a),
         Command::Bench(a) => bench::exec(a),
         Command::Plugins(a) => plugins::exec(a),
         Command::NewPlugin(a) => new_plugin::exec(a),
