@@ -69,16 +69,11 @@ pub fn records_in_output(text: &str) -> Vec<RecordRef> {
         if !line.starts_with('{') {
             continue;
         }
-        let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
-            continue;
-        };
-        let Some(identity) = v.get("identity") else {
-            continue;
-        };
-        let Ok(id) = serde_json::from_value::<eventlab_results::RunIdentity>(identity.clone())
+        let Ok(record) = eventlab_results::RunRecord::from_json(line, Path::new("<child output>"))
         else {
             continue;
         };
+        let id = record.identity;
         if let Ok(dir) = eventlab_results::relative_run_dir(&id) {
             out.push(RecordRef {
                 dir,

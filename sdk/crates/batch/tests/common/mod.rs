@@ -24,7 +24,8 @@ pub fn eventlab_bin() -> PathBuf {
     bin
 }
 
-/// A batch over the built-in synthetic dataset, small enough for tests.
+/// A batch over the built-in synthetic dataset, small enough for tests (a 250 m route: a
+/// run takes about 2 s).
 pub fn synthetic_batch(
     dir: &Path,
     baselines: &[&str],
@@ -33,7 +34,7 @@ pub fn synthetic_batch(
 ) -> PathBuf {
     let data = dir.join("data");
     let text = format!(
-        "batch_experiments:\n  - dataset: synthetic\n    reference: day\n    queries: [{}]\n    baselines: [{}]\n    config: {{frame_accumulator: count, timewindows: [{}], data_path: {}, threads: 1}}\n",
+        "batch_experiments:\n  - dataset: synthetic\n    reference: day\n    queries: [{}]\n    baselines: [{}]\n    config: {{frame_accumulator: count, timewindows: [{}], data_path: {}, threads: 1, datasets: {{synthetic: {{defaults: {{route_length_m: 250.0}}}}}}}}\n",
         queries.join(", "),
         baselines.join(", "),
         windows_ms.iter().map(|w| w.to_string()).collect::<Vec<_>>().join(", "),
