@@ -371,3 +371,93 @@ pub mod git {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::process::Command;
+
+    fn git(dir: &Path, args: &[&str]) -> String {
+        let out = Command::new("git")
+            .args(args)
+            .current_dir(dir)
+            .env("GIT_AUTHOR_NAME", "t")
+            .env("GIT_AUTHOR_EMAIL", "t@example.invalid")
+            .env("GIT_COMMITTER_NAME", "t")
+            .env("GIT_COMMITTER_EMAIL", "t@example.invalid")
+            .output()
+            .expect("git runs");
+        assert!(
+            out.status.success(),
+            "git {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    }
+
+    /// A community plugin is cloned from a real (file://) repository at the exact commit
+    /// pinned in the registry, not at the branch head; a missing commit is a clear error
+    /// and leaves no checkout behind.
+    #[test]
+    fn clones_a_file_repository_at_the_pinned_commit() {
+        let dir = tempfile::tempdir().unwrap();
+        let repo = dir.path().join("repo");
+        std::fs::create_dir_all(&repo).unwrap();
+        git(&repo, &["init", "-q"]);
+        std::fs::write(repo.join("Cargo.toml"), "# first\n").unwrap();
+        git(&repo, &["add", "."]);
+        git(&repo, &["commit", "-q", "-m", "first"]);
+        let first = git(&repo, &["rev-parse", "HEAD"]);
+        std::fs::write(repo.join("Cargo.toml"), "# second\n").unwrap();
+        git(&repo, &["commit", "-q", "-am", "second"]);
+        let url = format!("file://{}", repo.display());
+
+        let dest = dir.path().join("cache").join("plugin-first");
+        git::clone_at(&url, &first, &dest).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dest.join("Cargo.toml")).unwrap(),
+            "# first\n"
+        );
+
+        let missing = dir.path().join("cache").join("plugin-missing");
+        let err =
+            git::clone_at(&url, "0123456789abcdef0123456789abcdef01234567", &missing).unwrap_err();
+        assert!(err.contains("is not in the repository"), "{err}");
+        assert!(!missing.exists());
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path().join("cache"))
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(
+            leftovers,
+            vec!["plugin-first".to_string()],
+            "no partial clone is left behind"
+        );
+    }
+
+    #[test]
+    fn library_state_tracks_sources() {
+        let dir = tempfile::tempdir().unwrap();
+        let plugin = dir.path().join("plugin");
+        std::fs::create_dir_all(plugin.join("src")).unwrap();
+        std::fs::write(plugin.join("src/lib.rs"), "").unwrap();
+        let lib = dir.path().join("libx.so");
+        assert_eq!(
+            library_state(&lib, &plugin, dir.path()),
+            LibraryState::Missing
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::fs::write(&lib, "").unwrap();
+        assert_eq!(
+            library_state(&lib, &plugin, dir.path()),
+            LibraryState::Fresh
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::fs::write(plugin.join("src/lib.rs"), "// changed").unwrap();
+        assert!(matches!(
+            library_state(&lib, &plugin, dir.path()),
+            LibraryState::Stale { .. }
+        ));
+    }
+}

@@ -81,7 +81,8 @@ impl Default for Config {
             baselines: Default::default(),
             datasets: Default::default(),
             method_timeout_s: 24 * 3600,
-            offline: std::env::var_os("EVENTLAB_OFFLINE").is_some_and(|v| !v.is_empty() && v != "0"),
+            offline: std::env::var_os("EVENTLAB_OFFLINE")
+                .is_some_and(|v| !v.is_empty() && v != "0"),
         }
     }
 }
@@ -184,7 +185,8 @@ const KEYS: &[&str] = &[
     "threads",
     "baselines",
     "datasets",
-    "method_timeout_s", "offline",
+    "method_timeout_s",
+    "offline",
 ];
 
 fn check_keys(v: &serde_json::Value, origin: &str) -> Result<(), ConfigError> {

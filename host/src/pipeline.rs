@@ -179,7 +179,11 @@ fn read_track(prepared: &PreparedSequence, seq: &str) -> Result<PositionTrack, R
 
 /// Makes one dataset file available: present and verified, or downloaded (resumable,
 /// checksummed, atomic). Offline, a missing file names its URL and where to put it by hand.
-fn fetch_file(f: &eventlab_plugin_api::types::RemoteFile, local: &Path, offline: bool) -> Result<(), RunError> {
+fn fetch_file(
+    f: &eventlab_plugin_api::types::RemoteFile,
+    local: &Path,
+    offline: bool,
+) -> Result<(), RunError> {
     if offline && !local.is_file() {
         return Err(err("data")(&format!(
             "{} is not available locally and downloads are off (offline): fetch {} and place it at {}",
@@ -188,10 +192,21 @@ fn fetch_file(f: &eventlab_plugin_api::types::RemoteFile, local: &Path, offline:
             local.display()
         )));
     }
-    let spec = eventlab_download::FileSpec { url: f.url.clone(), size: f.size, sha256: f.sha256.clone(), md5: f.md5.clone() };
+    let spec = eventlab_download::FileSpec {
+        url: f.url.clone(),
+        size: f.size,
+        sha256: f.sha256.clone(),
+        md5: f.md5.clone(),
+    };
     eventlab_download::fetch(&spec, local, &eventlab_download::FetchOptions::default())
         .map(|_| ())
-        .map_err(|e| err("data")(&format!("{e} (or fetch {} by hand and place it at {})", f.url, local.display())))
+        .map_err(|e| {
+            err("data")(&format!(
+                "{e} (or fetch {} by hand and place it at {})",
+                f.url,
+                local.display()
+            ))
+        })
 }
 
 /// Runs every window (or event count) of the sweep; returns one outcome per entry.

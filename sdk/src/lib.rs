@@ -4,6 +4,8 @@
 //! truth, metrics, matching) so each builds and tests alone; a plugin depends on this one
 //! crate and sees them all under stable paths.
 
+pub mod convert;
+
 pub use eventlab_core as core;
 pub use eventlab_events as events;
 pub use eventlab_frames as frames;

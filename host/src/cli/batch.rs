@@ -73,24 +73,52 @@ pub enum BatchCommand {
 /// Runs it.
 pub fn exec(args: Args) -> anyhow::Result<i32> {
     match args.command {
-        BatchCommand::Plan { file, results, json } => {
+        BatchCommand::Plan {
+            file,
+            results,
+            json,
+        } => {
             let batch = Batch::load(&file)?;
             let root = batch.results_root(results.as_deref());
             for run in &batch.runs {
                 if json {
-                    println!("{}", serde_json::json!({"key": run.key, "label": run.label(), "argv": run.argv(&root)}));
+                    println!(
+                        "{}",
+                        serde_json::json!({"key": run.key, "label": run.label(), "argv": run.argv(&root)})
+                    );
                 } else {
-                    let line: Vec<String> = run.argv(&root).iter().map(|a| slurm::shell_quote(a)).collect();
-                    println!("{}  {}\n    eventlab {}", run.key, run.label(), line.join(" "));
+                    let line: Vec<String> = run
+                        .argv(&root)
+                        .iter()
+                        .map(|a| slurm::shell_quote(a))
+                        .collect();
+                    println!(
+                        "{}  {}\n    eventlab {}",
+                        run.key,
+                        run.label(),
+                        line.join(" ")
+                    );
                 }
             }
             if !json {
-                let dup = if batch.duplicates > 0 { format!(" ({} duplicates dropped)", batch.duplicates) } else { String::new() };
+                let dup = if batch.duplicates > 0 {
+                    format!(" ({} duplicates dropped)", batch.duplicates)
+                } else {
+                    String::new()
+                };
                 println!("{} runs{dup}; batch key {}", batch.runs.len(), batch.key);
             }
             Ok(0)
         }
-        BatchCommand::Run { file, jobs, executor, results, timeout_s, no_report, wait } => {
+        BatchCommand::Run {
+            file,
+            jobs,
+            executor,
+            results,
+            timeout_s,
+            no_report,
+            wait,
+        } => {
             let batch = Batch::load(&file)?;
             let eventlab = std::env::current_exe()?;
             match executor {
@@ -117,11 +145,19 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
                         return Ok(0);
                     }
                     eventlab_batch::signals::install();
-                    let st = slurm::wait(&batch, results.as_deref(), Duration::from_secs(10), Duration::from_secs(u64::MAX / 4))?;
+                    let st = slurm::wait(
+                        &batch,
+                        results.as_deref(),
+                        Duration::from_secs(10),
+                        Duration::from_secs(u64::MAX / 4),
+                    )?;
                     print!("{st}");
                     if !no_report && st.settled() {
                         let root = batch.results_root(results.as_deref());
-                        let code = std::process::Command::new(&eventlab).arg("report").arg(&root).status()?;
+                        let code = std::process::Command::new(&eventlab)
+                            .arg("report")
+                            .arg(&root)
+                            .status()?;
                         if !code.success() {
                             eprintln!("eventlab report {}: {code}", root.display());
                         }

@@ -37,7 +37,12 @@ pub enum What {
 /// Runs it.
 pub fn exec(args: Args) -> anyhow::Result<i32> {
     match args.what {
-        What::Frames { events, duration_s, work_dir, repeats } => {
+        What::Frames {
+            events,
+            duration_s,
+            work_dir,
+            repeats,
+        } => {
             let tmp = tempfile::tempdir()?;
             let opts = eventlab_frames::BenchOptions {
                 work_dir: work_dir.unwrap_or_else(|| tmp.path().to_path_buf()),

@@ -20,8 +20,13 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
     let results = match entry.kind {
         Kind::Baseline => {
             let p = resolver.open_baseline(&args.name)?;
-            let overrides = eventlab_host::ops::plugins::conformance_overrides(entry, &resolver.layout)?;
-            eventlab_plugin_testkit::baseline::run_suite_with(p.client, &overrides, args.filter.as_deref())
+            let overrides =
+                eventlab_host::ops::plugins::conformance_overrides(entry, &resolver.layout)?;
+            eventlab_plugin_testkit::baseline::run_suite_with(
+                p.client,
+                &overrides,
+                args.filter.as_deref(),
+            )
         }
         Kind::Dataset => {
             let p = resolver.open_dataset(&args.name)?;

@@ -229,7 +229,10 @@ impl Resolver {
 /// Parameter overrides a plugin ships for the conformance suite
 /// (`<plugin folder>/tests/conformance_params.yaml`, for plugins whose defaults cannot run on
 /// the suite's small fixture); `{}` when absent.
-pub fn conformance_overrides(entry: &Entry, layout: &BuildLayout) -> Result<serde_json::Value, crate::yaml::YamlError> {
+pub fn conformance_overrides(
+    entry: &Entry,
+    layout: &BuildLayout,
+) -> Result<serde_json::Value, crate::yaml::YamlError> {
     let dir = match &entry.source {
         Source::Path(p) => p.clone(),
         Source::Git { .. } => layout.git_checkout(entry),

@@ -13,9 +13,9 @@
 //!   `video_beginning - first event`, relative to the first event as the API defines it
 //!   (the original mixed absolute epoch seconds and relative values under one key).
 
-mod convert;
 pub mod params;
 
+use eventlab_sdk::convert;
 use std::path::{Path, PathBuf};
 
 use eventlab_core::{SensorSize, TimeUnit};

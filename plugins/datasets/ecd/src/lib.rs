@@ -9,10 +9,10 @@
 //! event clock with no offset (both start at the recording start). An unpacked copy
 //! (`events.txt` and `groundtruth.txt` directly in the raw folder) is accepted as well.
 
-mod convert;
 pub mod params;
 mod zip_member;
 
+use eventlab_sdk::convert;
 use std::path::{Path, PathBuf};
 
 use eventlab_core::{SensorSize, TimeUnit};

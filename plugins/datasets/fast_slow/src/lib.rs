@@ -9,10 +9,10 @@
 //! - Positions: the robot's odometry parquet (`t` ROS seconds, `x`, `y` metres in `map`)
 //!   becomes the standard track in microseconds on the event clock.
 
-mod convert;
 pub mod odometry;
 pub mod params;
 
+use eventlab_sdk::convert;
 use std::path::{Path, PathBuf};
 
 use eventlab_core::{SensorSize, TimeUnit};

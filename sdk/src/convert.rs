@@ -1,4 +1,5 @@
-//! Any event source to the standard event file, reused when the source is unchanged.
+//! Any event source to the standard event file, reused when the source is unchanged — the
+//! step every dataset plugin whose recordings are not standard HDF5 needs in `prepare`.
 //!
 //! Conversion is minutes for a real recording, so `prepare` reuses an earlier output. The
 //! output is trusted only with its stamp (`<events>.source.json`: source file name and
@@ -22,7 +23,7 @@ pub struct Stamp {
     pub source: String,
     /// Source size in bytes.
     pub size: u64,
-    /// `<crate> <version>` that converted it.
+    /// `eventlab-sdk <version>` that converted it.
     pub converter: String,
 }
 
