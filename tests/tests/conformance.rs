@@ -20,9 +20,14 @@ fn every_registry_entry_conforms_through_dlopen() {
         let results = match entry.kind {
             Kind::Baseline => match resolver.open_baseline(&entry.name) {
                 Ok(p) => {
-                    let overrides = eventlab_host::ops::plugins::conformance_overrides(entry, &resolver.layout)
-                        .unwrap_or_else(|e| panic!("{e}"));
-                    eventlab_plugin_testkit::baseline::run_suite_with(p.client, &overrides, filter.as_deref())
+                    let overrides =
+                        eventlab_host::ops::plugins::conformance_overrides(entry, &resolver.layout)
+                            .unwrap_or_else(|e| panic!("{e}"));
+                    eventlab_plugin_testkit::baseline::run_suite_with(
+                        p.client,
+                        &overrides,
+                        filter.as_deref(),
+                    )
                 }
                 Err(e) => {
                     failures.push(format!("{}: {e}", entry.name));

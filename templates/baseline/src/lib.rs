@@ -76,7 +76,8 @@ impl Baseline for TemplateBaseline {
                 data.push(r.iter().zip(q).map(|(a, b)| (a - b).abs()).sum::<f32>());
             }
         }
-        let mut matrix = ScoreMatrix::new(reference.1.len(), query.1.len(), data, CoreKind::Distance);
+        let mut matrix =
+            ScoreMatrix::new(reference.1.len(), query.1.len(), data, CoreKind::Distance);
         matrix.ref_place_ids = reference.0;
         matrix.query_place_ids = query.0;
         matrix.name = "raw".into();
@@ -88,10 +89,18 @@ impl Baseline for TemplateBaseline {
     fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginError> {
         let path = ctx.output_dir.join(MATRIX_FILE);
         if !path.exists() {
-            return Err(PluginError::missing_input(format!("{} was not written", path.display())));
+            return Err(PluginError::missing_input(format!(
+                "{} was not written",
+                path.display()
+            )));
         }
         Ok(MethodOutput::Matrices {
-            matrices: vec![MatrixOutput { path, name: "raw".into(), kind: MatrixKind::Distance, primary: true }],
+            matrices: vec![MatrixOutput {
+                path,
+                name: "raw".into(),
+                kind: MatrixKind::Distance,
+                primary: true,
+            }],
         })
     }
 
@@ -103,8 +112,12 @@ impl Baseline for TemplateBaseline {
 
 impl TemplateBaseline {
     /// Block-averaged grid of every frame, with the frames' place ids.
-    fn descriptors(&self, path: &std::path::Path) -> Result<(Vec<u32>, Vec<Vec<f32>>), PluginError> {
-        let mut frames = FramesFile::open(path).map_err(|e| PluginError::bad_data(e.to_string()))?;
+    fn descriptors(
+        &self,
+        path: &std::path::Path,
+    ) -> Result<(Vec<u32>, Vec<Vec<f32>>), PluginError> {
+        let mut frames =
+            FramesFile::open(path).map_err(|e| PluginError::bad_data(e.to_string()))?;
         let sensor = frames.sensor();
         let (gw, gh) = (self.params.grid[0] as usize, self.params.grid[1] as usize);
         let (w, h) = (sensor.width as usize, sensor.height as usize);
@@ -112,7 +125,9 @@ impl TemplateBaseline {
         let mut ids = Vec::with_capacity(frames.len());
         let mut out = Vec::with_capacity(frames.len());
         for i in 0..frames.len() {
-            frames.read_summed(i, &mut buf).map_err(|e| PluginError::bad_data(e.to_string()))?;
+            frames
+                .read_summed(i, &mut buf)
+                .map_err(|e| PluginError::bad_data(e.to_string()))?;
             let mut grid = vec![0f32; gw * gh];
             for y in 0..h {
                 for x in 0..w {

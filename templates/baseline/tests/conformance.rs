@@ -3,5 +3,7 @@
 
 #[test]
 fn conformance() {
-    eventlab_plugin_testkit::baseline::assert_conforms(eventlab_baseline_template::eventlab_root_module);
+    eventlab_plugin_testkit::baseline::assert_conforms(
+        eventlab_baseline_template::eventlab_root_module,
+    );
 }

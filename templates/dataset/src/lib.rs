@@ -95,7 +95,10 @@ impl Dataset for TemplateDataset {
         })
     }
 
-    fn position_track(&mut self, request: &PrepareRequest) -> Result<Option<TrackRef>, PluginError> {
+    fn position_track(
+        &mut self,
+        request: &PrepareRequest,
+    ) -> Result<Option<TrackRef>, PluginError> {
         sequence_index(&request.sequence)?;
         let path = request.out_dir.join("track.csv");
         if !path.exists() {
@@ -103,18 +106,31 @@ impl Dataset for TemplateDataset {
             let steps = (self.params.duration_s * 10.0).ceil() as i64;
             for k in 0..=steps {
                 let t_s = k as f64 / 10.0;
-                text.push_str(&format!("{},{:.3},0,0\n", (t_s * 1e6) as i64, t_s * SPEED_M_S));
+                text.push_str(&format!(
+                    "{},{:.3},0,0\n",
+                    (t_s * 1e6) as i64,
+                    t_s * SPEED_M_S
+                ));
             }
-            atomic::write_bytes(&path, text.as_bytes()).map_err(|e| PluginError::io(e.to_string()))?;
+            atomic::write_bytes(&path, text.as_bytes())
+                .map_err(|e| PluginError::io(e.to_string()))?;
         }
-        Ok(Some(TrackRef { path, format: "standard_csv".into(), time_offset: None, options: Default::default() }))
+        Ok(Some(TrackRef {
+            path,
+            format: "standard_csv".into(),
+            time_offset: None,
+            options: Default::default(),
+        }))
     }
 }
 
 fn sequence_index(name: &str) -> Result<usize, PluginError> {
     SEQUENCES.iter().position(|s| *s == name).ok_or_else(|| {
-        PluginError::new(ErrorCode::UNKNOWN_NAME, format!("unknown sequence {name:?}"))
-            .with_hint(format!("known sequences: {}", SEQUENCES.join(", ")))
+        PluginError::new(
+            ErrorCode::UNKNOWN_NAME,
+            format!("unknown sequence {name:?}"),
+        )
+        .with_hint(format!("known sequences: {}", SEQUENCES.join(", ")))
     })
 }
 
@@ -131,9 +147,13 @@ fn write_events(path: &Path, duration_s: f64, seed: u64) -> Result<(), PluginErr
     let mut writer = StandardWriter::create(path, &meta).map_err(|e| io(&e))?;
     let mut chunk = EventChunk::default();
     let total_us = (duration_s * 1e6) as i64;
-    let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     for t in (0..total_us).step_by(200) {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let x = ((t / 20_000) % SENSOR.width as i64) as u16;
         let y = ((state >> 33) % SENSOR.height as u64) as u16;
         chunk.push(t, x, y, ((state >> 20) & 1) as u8);

@@ -3,5 +3,7 @@
 
 #[test]
 fn conformance() {
-    eventlab_plugin_testkit::dataset::assert_conforms(eventlab_dataset_template::eventlab_root_module);
+    eventlab_plugin_testkit::dataset::assert_conforms(
+        eventlab_dataset_template::eventlab_root_module,
+    );
 }

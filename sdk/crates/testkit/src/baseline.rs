@@ -69,7 +69,10 @@ fn context(fx: &Fixture, run: &str, seed: u64) -> Result<RunContext, String> {
     })
 }
 
-fn instance(client: &BaselineClient, overrides: &serde_json::Value) -> Result<BaselineInstance, String> {
+fn instance(
+    client: &BaselineClient,
+    overrides: &serde_json::Value,
+) -> Result<BaselineInstance, String> {
     let params = params_from_defaults(&client.default_params_yaml(), overrides)?;
     client.instantiate(&params).map_err(|e| e.to_string())
 }
@@ -167,8 +170,16 @@ pub fn run_suite(client: BaselineClient, filter: Option<&str>) -> Vec<CaseResult
 /// Runs the suite with parameter `overrides` merged over the defaults (a plugin whose
 /// defaults cannot fit the suite's small fixture ships them in
 /// `tests/conformance_params.yaml`; `eventlab test-plugin` reads that file).
-pub fn run_suite_with(client: BaselineClient, overrides: &serde_json::Value, filter: Option<&str>) -> Vec<CaseResult> {
-    let overrides = if overrides.is_object() { overrides.clone() } else { serde_json::json!({}) };
+pub fn run_suite_with(
+    client: BaselineClient,
+    overrides: &serde_json::Value,
+    filter: Option<&str>,
+) -> Vec<CaseResult> {
+    let overrides = if overrides.is_object() {
+        overrides.clone()
+    } else {
+        serde_json::json!({})
+    };
     let overrides = &overrides;
     let info = client.info();
     let name = info.name.as_str().to_string();
@@ -221,7 +232,10 @@ pub fn run_suite_with(client: BaselineClient, overrides: &serde_json::Value, fil
                 other => Err(format!("params schema is not a JSON object: {other}")),
             }),
         ),
-        ("defaults", Box::new(|| instance(&client, overrides).map(|_| ()))),
+        (
+            "defaults",
+            Box::new(|| instance(&client, overrides).map(|_| ())),
+        ),
         (
             "invalid-params",
             Box::new(|| {
