@@ -3,7 +3,8 @@
 //! SIGKILL at several moments ends, after reruns, with every run complete exactly once.
 //!
 //! Needs the host and the plugins built in the same target dir (see `common::eventlab_bin`).
-//! `EVENTLAB_BATCH_SOAK=N` makes the kill loop N rounds long (default 6).
+//! `EVENTLAB_BATCH_SOAK=1` kills far more often (every 200 ms of progress, up to 100 times)
+//! (until the batch completes); by default the moments are 700 ms apart, at most 6 rounds.
 
 mod common;
 
@@ -88,10 +89,8 @@ fn kill_9_at_any_moment_loses_and_duplicates_nothing() {
     );
     let batch = Batch::load(&file).unwrap();
     let results = dir.path().join("results");
-    let rounds: usize = std::env::var("EVENTLAB_BATCH_SOAK")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(6);
+    let soak = std::env::var("EVENTLAB_BATCH_SOAK").is_ok_and(|v| v == "1");
+    let (rounds, step_ms) = if soak { (100, 200) } else { (6, 700) };
     let exe = std::env::current_exe().unwrap();
     let driver = |kill_after: Option<Duration>| -> Option<i32> {
         let mut child = Command::new(&exe)
@@ -126,7 +125,7 @@ fn kill_9_at_any_moment_loses_and_duplicates_nothing() {
     let mut kills = 0;
     for round in 0..rounds {
         // Moments spread over a run's life: start-up, frame building, method, writing.
-        let after = Duration::from_millis(150 + 700 * round as u64);
+        let after = Duration::from_millis(150 + step_ms * (round as u64 % 12));
         match driver(Some(after)) {
             None => kills += 1,
             Some(code) => {
