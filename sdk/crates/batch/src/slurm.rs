@@ -218,6 +218,9 @@ pub struct IncompleteRun {
     pub log: Option<PathBuf>,
     /// Slurm's state (`FAILED`, `TIMEOUT`, `OUT_OF_MEMORY`, ...) when known.
     pub slurm_state: Option<String>,
+    /// The outcome line of its log (`exited with code 3`, `interrupted ...`); `None` when
+    /// the log has none (still running, or killed with the batch).
+    pub outcome: Option<String>,
 }
 
 impl BatchStatus {
@@ -246,17 +249,20 @@ impl std::fmt::Display for BatchStatus {
             writeln!(f, "a local batch process is running it now")?;
         }
         for r in &self.incomplete {
-            let state = r.slurm_state.as_deref().unwrap_or(if r.log.is_some() {
-                "failed"
-            } else {
-                "not run"
-            });
+            let state = match (&r.slurm_state, &r.outcome, &r.log) {
+                (Some(s), _, _) => s.clone(),
+                (None, Some(o), _) => o.clone(),
+                (None, None, Some(_)) => {
+                    "started, no outcome (running, or killed with its batch)".into()
+                }
+                (None, None, None) => "not run".into(),
+            };
             let log = r
                 .log
                 .as_ref()
                 .map(|l| format!("; log: {}", l.display()))
                 .unwrap_or_default();
-            writeln!(f, "  {} {} ({}){log}", state, r.label, r.key)?;
+            writeln!(f, "  {}: {} ({}){log}", r.label, state, r.key)?;
         }
         Ok(())
     }
@@ -367,11 +373,15 @@ pub fn status(batch: &Batch, results: Option<&Path>) -> Result<BatchStatus, Batc
             st.queued += 1;
         } else {
             let log = layout::log_path(&dir, &run.key);
+            let outcome = std::fs::read_to_string(&log)
+                .ok()
+                .and_then(|t| last_outcome(&t));
             st.incomplete.push(IncompleteRun {
                 key: run.key.clone(),
                 label: run.label(),
                 log: log.is_file().then_some(log),
                 slurm_state: states.get(&run.key).cloned(),
+                outcome,
             });
         }
     }
@@ -393,6 +403,17 @@ pub fn wait(
         }
         std::thread::sleep(every);
     }
+}
+
+/// The text of the last `# outcome...: <text>` line of a run log.
+fn last_outcome(log: &str) -> Option<String> {
+    let line = log.lines().rev().find(|l| l.starts_with("# outcome"))?;
+    Some(
+        line.split_once(": ")
+            .map(|(_, t)| t)
+            .unwrap_or(line)
+            .to_string(),
+    )
 }
 
 /// The run keys of a generated script, by array index.
@@ -461,6 +482,13 @@ mod tests {
         assert_eq!(shell_quote("a'b"), r"'a'\''b'");
         assert_eq!(shell_quote("/x/y-z"), "/x/y-z");
         assert_eq!(expand_range("0-3,5,7-8%2"), vec![0, 1, 2, 3, 5, 7, 8]);
+        let log = "# eventlab batch: x\n# outcome after 1.0 s: exited with code 3\n";
+        assert_eq!(last_outcome(log).as_deref(), Some("exited with code 3"));
+        assert_eq!(
+            last_outcome("# outcome: exit code 0\n").as_deref(),
+            Some("exit code 0")
+        );
+        assert_eq!(last_outcome("no outcome"), None);
         assert_eq!(
             keys_in_script("  0) KEY=abc; LABEL=x\n  1) KEY=def; LABEL=y\n"),
             vec!["abc", "def"]

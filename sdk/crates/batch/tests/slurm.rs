@@ -125,6 +125,11 @@ fn a_small_batch_runs_as_a_job_array() {
     assert_eq!(st.incomplete.len(), 2, "{st}");
     for r in &st.incomplete {
         assert!(r.label.contains("->nosuch"), "{st}");
+        let outcome = r.outcome.as_deref().unwrap_or("");
+        assert!(
+            outcome.starts_with("exit code ") && outcome != "exit code 0",
+            "{st}"
+        );
         let log = std::fs::read_to_string(r.log.as_ref().unwrap()).unwrap();
         assert!(
             log.contains("eventlab batch (slurm job") && log.contains("nosuch"),
