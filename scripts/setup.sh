@@ -34,3 +34,9 @@ if command -v python3 >/dev/null 2>&1; then
     python3 -m pip install -q numpy h5py rosbags >/dev/null 2>&1 || echo "setup: pip install failed; python cross-checks will be skipped" >&2
   fi
 fi
+
+# A single-node Slurm for the Slurm executor's real job-array test (about 25 s the first time,
+# instant when already running). Only as root; the test prints SKIP when Slurm is absent.
+if [ "$(id -u)" = "0" ] && [ "${EVENTLAB_SKIP_SLURM:-0}" != "1" ]; then
+  bash "$(dirname "$0")/slurm-local.sh" || echo "setup: single-node Slurm did not start; the Slurm test will be skipped" >&2
+fi

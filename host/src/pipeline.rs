@@ -40,6 +40,8 @@ pub struct RunRequest {
     pub reference: String,
     /// Query traverse.
     pub query: String,
+    /// Variant label (for example `method=cosplace`), if any.
+    pub variant: Option<String>,
     /// Configuration.
     pub config: Config,
 }
@@ -383,8 +385,22 @@ fn run_one(
     };
     let frames_json = serde_json::to_value(&fparams[0]).map_err(|e| err("frames")(&e))?;
     let frames_record = eventlab_results::FrameParams::new(record_params(&fparams[0]));
+    // The run key covers what defines the result, not where it is written or how many
+    // threads computed it.
+    let mut keyed_config = serde_json::to_value(cfg).unwrap_or_default();
+    if let Some(m) = keyed_config.as_object_mut() {
+        for k in [
+            "results_path",
+            "data_path",
+            "threads",
+            "offline",
+            "method_timeout_s",
+        ] {
+            m.remove(k);
+        }
+    }
     let resolved = serde_json::json!({
-        "config": cfg, "baseline_params": bl_params, "frames": frames_json,
+        "config": keyed_config, "baseline_params": bl_params, "frames": frames_json, "variant": req.variant,
         "baseline": req.baseline, "dataset": req.dataset, "reference": req.reference, "query": req.query,
         "sources": [traverses[0].sha256, traverses[1].sha256],
     });
@@ -393,7 +409,7 @@ fn run_one(
     let identity = RunIdentity {
         run_key: run_key.clone(),
         baseline: req.baseline.clone(),
-        variant: None,
+        variant: req.variant.clone().filter(|v| !v.is_empty()),
         dataset: req.dataset.clone(),
         reference: req.reference.clone(),
         query: req.query.clone(),

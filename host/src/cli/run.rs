@@ -29,6 +29,10 @@ pub struct Args {
     /// Print the result records as JSON lines instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// A label for this configuration of the baseline (e.g. `method=cosplace`), kept
+    /// apart from other variants in results and reports.
+    #[arg(long)]
+    pub variant: Option<String>,
 }
 
 /// Runs it.
@@ -47,6 +51,7 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
         dataset: args.dataset,
         reference: args.reference,
         query: args.query,
+        variant: args.variant,
         config,
     };
     let outcomes = pipeline::run(&resolver, &req)?;

@@ -105,6 +105,10 @@ impl PlannedRun {
             a.push("--set".into());
             a.push(s.clone());
         }
+        if let Some(v) = &self.variant {
+            a.push("--variant".into());
+            a.push(v.clone());
+        }
         a.push("--results".into());
         a.push(results_root.display().to_string());
         a.push("--json".into());
