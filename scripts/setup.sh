@@ -7,7 +7,6 @@ set -euo pipefail
 need_apt=()
 command -v pkg-config >/dev/null 2>&1 || need_apt+=(pkg-config)
 pkg-config --exists hdf5 2>/dev/null || dpkg -s libhdf5-dev >/dev/null 2>&1 || need_apt+=(libhdf5-dev)
-command -v cmake >/dev/null 2>&1 || need_apt+=(cmake)
 # Headless browser for the report page test (skipped with a note when absent).
 if [ "${EVENTLAB_SKIP_BROWSER:-0}" != "1" ]; then
   command -v chromium >/dev/null 2>&1 || need_apt+=(chromium)
@@ -28,7 +27,7 @@ fi
 
 # Python fixtures used by cross-check tests when importable (numpy reference metrics and
 # frames, rosbags for the bag writer). Tests skip with a printed note when they are absent.
-if command -v python3 >/dev/null 2>&1; then
+if command -v python3 >/dev/null 2>&1 && [ "${EVENTLAB_SKIP_PYTHON:-0}" != "1" ]; then
   if ! python3 -c "import numpy, h5py, rosbags" >/dev/null 2>&1; then
     echo "setup: installing python test fixtures (numpy h5py rosbags)" >&2
     python3 -m pip install -q numpy h5py rosbags >/dev/null 2>&1 || echo "setup: pip install failed; python cross-checks will be skipped" >&2
