@@ -173,3 +173,68 @@ fn new_plugins_build_and_conform_in_a_scratch_copy() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).contains("already exists"));
 }
+
+/// `eventlab data convert` then `eventlab data info` on every real sample recording
+/// reproduces the event counts of ../shared/data/samples/SOURCES.md.
+#[test]
+fn data_convert_and_info_reproduce_the_sample_counts() {
+    let samples = std::env::var_os("EVENTLAB_SAMPLES")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("../shared/data/samples"));
+    assert!(
+        samples.is_dir(),
+        "sample recordings not found at {} (set EVENTLAB_SAMPLES)",
+        samples.display()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &[&str], u64); 5] = [
+        (
+            "ecd_slider_depth/events.txt",
+            &["--sensor", "240x180"],
+            50_000,
+        ),
+        ("aedat4/davis346.aedat4", &[], 78_830),
+        ("aedat4/dvxplorer_320x240.aedat4", &[], 111_954),
+        ("prophesee/evt2_gen3_640x480.raw", &[], 521_252),
+        ("rosbag/event_camera_msgs_evt3_640x480.bag", &[], 343_474),
+    ];
+    for (i, (file, extra, expected)) in cases.iter().enumerate() {
+        let input = samples.join(file);
+        let output = dir.path().join(format!("{i}.h5"));
+        let mut args = vec![
+            "data",
+            "convert",
+            input.to_str().unwrap(),
+            output.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = run_eventlab(dir.path(), &args, &[]);
+        assert!(out.status.success(), "{file}: {}", text(&out));
+        let out = run_eventlab(
+            dir.path(),
+            &["data", "info", output.to_str().unwrap(), "--json"],
+            &[],
+        );
+        assert!(out.status.success(), "{file}: {}", text(&out));
+        let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(info["n_events"].as_u64(), Some(*expected), "{file}: {info}");
+        assert_eq!(info["backwards_steps"].as_u64(), Some(0), "{file}");
+    }
+    // A truncated or garbage input is one clear error, and nothing is left under the output name.
+    let garbage = dir.path().join("garbage.aedat4");
+    std::fs::write(&garbage, b"#!AER-DAT4.0\r\nnot really").unwrap();
+    let output = dir.path().join("garbage.h5");
+    let out = run_eventlab(
+        dir.path(),
+        &[
+            "data",
+            "convert",
+            garbage.to_str().unwrap(),
+            output.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(text(&out).contains("garbage.aedat4"), "{}", text(&out));
+    assert!(!output.exists());
+}

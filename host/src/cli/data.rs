@@ -65,7 +65,16 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
             };
             let opts = eventlab_host::ops::data::ConvertOptions { sensor, topic };
             let summary = eventlab_host::ops::data::convert(&input, &output, &opts)?;
-            println!("wrote {}: {summary:?}", output.display());
+            let span = summary
+                .t_range
+                .map(|(a, b)| format!(", t {a}..{b}"))
+                .unwrap_or_default();
+            println!(
+                "wrote {}: {} events{span}, {} ON",
+                output.display(),
+                summary.n_events,
+                summary.n_on
+            );
         }
     }
     Ok(0)
