@@ -153,3 +153,77 @@ fn a_small_batch_runs_as_a_job_array() {
     assert_eq!((st.complete, st.jobs.len()), (2, 2), "{st}");
     eprintln!("slurm test: {:.1} s", t0.elapsed().as_secs_f64());
 }
+
+/// The acceptance case: the same synthetic batch (2 methods x 2 queries x 3 windows)
+/// completes locally and as a Slurm job array, with identical results: the same run keys
+/// and bit-identical metrics for every run.
+#[test]
+fn local_and_slurm_give_identical_results() {
+    if let Err(why) = slurm_available() {
+        eprintln!("SKIP local_and_slurm_give_identical_results: no Slurm here ({why}); start one with `sudo scripts/slurm-local.sh`");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = common::synthetic_batch(
+        dir.path(),
+        &["sad", "sparse_event"],
+        &["day2", "fast"],
+        &[250, 500, 1000],
+    );
+    let batch = Batch::load(&file).unwrap();
+    assert_eq!(batch.runs.len(), 12);
+
+    let local_root = dir.path().join("local");
+    let opts = eventlab_batch::LocalOptions {
+        eventlab: common::eventlab_bin(),
+        jobs: Some(2),
+        timeout: Some(Duration::from_secs(600)),
+        results: Some(local_root.clone()),
+        report: false,
+        progress: false,
+    };
+    let s = eventlab_batch::run_local(&batch, &opts).unwrap();
+    assert_eq!((s.ok, s.failed.len()), (12, 0), "{s}");
+
+    let slurm_root = dir.path().join("slurm");
+    let sub = slurm::submit(&batch, &common::eventlab_bin(), Some(&slurm_root))
+        .unwrap()
+        .unwrap();
+    assert_eq!(sub.tasks, 12);
+    let st = slurm::wait(
+        &batch,
+        Some(&slurm_root),
+        Duration::from_millis(500),
+        Duration::from_secs(900),
+    )
+    .unwrap();
+    assert_eq!(st.complete, 12, "{st}");
+
+    let metrics_by_key = |root: &Path| -> std::collections::BTreeMap<String, serde_json::Value> {
+        eventlab_results::list_runs(root)
+            .unwrap()
+            .runs
+            .into_iter()
+            .map(|(_, r)| {
+                (
+                    r.identity.run_key.clone(),
+                    serde_json::to_value(&r.metrics).unwrap(),
+                )
+            })
+            .collect()
+    };
+    let local = metrics_by_key(&local_root);
+    let on_slurm = metrics_by_key(&slurm_root);
+    assert_eq!(local.len(), 12);
+    assert_eq!(
+        local.keys().collect::<Vec<_>>(),
+        on_slurm.keys().collect::<Vec<_>>(),
+        "run keys differ between executors"
+    );
+    for (key, m) in &local {
+        assert_eq!(
+            m, &on_slurm[key],
+            "run {key}: metrics differ between local and Slurm"
+        );
+    }
+}
