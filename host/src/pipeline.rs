@@ -379,10 +379,6 @@ fn run_one(
 
     // 4. Method.
     let t_method = Instant::now();
-    let frame_label = match fparams[0].mode {
-        FrameMode::TimeWindow { window_ms } => format!("{window_ms}ms"),
-        FrameMode::EventCount { events_per_frame } => format!("{events_per_frame}ev"),
-    };
     let frames_json = serde_json::to_value(&fparams[0]).map_err(|e| err("frames")(&e))?;
     let frames_record = eventlab_results::FrameParams::new(record_params(&fparams[0]));
     // The run key covers what defines the result, not where it is written or how many
@@ -480,12 +476,20 @@ fn run_one(
     let mut vpr = Vec::new();
     let mut ordered = matrices.clone();
     ordered.sort_by_key(|m| !m.primary);
+    // Place lookup by id, built once: matrices list thousands of ids.
+    let by_id: Vec<std::collections::HashMap<u32, Place>> = places
+        .iter()
+        .map(|ps| ps.iter().map(|p| (p.id, *p)).collect())
+        .collect();
     for (i, m) in ordered.iter().enumerate() {
         let sm = ScoreMatrix::read(&m.path).map_err(|e| err("metrics")(&e))?;
-        let pick = |all: &[Place], ids: &[u32], side: &str| -> Result<Vec<Place>, RunError> {
+        let pick = |all: &std::collections::HashMap<u32, Place>,
+                    ids: &[u32],
+                    side: &str|
+         -> Result<Vec<Place>, RunError> {
             ids.iter()
                 .map(|id| {
-                    all.iter().find(|p| p.id == *id).copied().ok_or_else(|| {
+                    all.get(id).copied().ok_or_else(|| {
                         err("metrics")(&format!(
                             "matrix {} names {side} place {id}, which the frames do not have",
                             m.path.display()
@@ -495,8 +499,8 @@ fn run_one(
                 .collect()
         };
         let t0 = Instant::now();
-        let rp = pick(&places[0], &sm.ref_place_ids, "reference")?;
-        let qp = pick(&places[1], &sm.query_place_ids, "query")?;
+        let rp = pick(&by_id[0], &sm.ref_place_ids, "reference")?;
+        let qp = pick(&by_id[1], &sm.query_place_ids, "query")?;
         let (gt, _report) =
             build_ground_truth_with_report(&rp, &tracks[0], &qp, &tracks[1], &gt_params)
                 .map_err(|e| err("ground truth")(&e))?;
@@ -580,7 +584,6 @@ fn run_one(
     let record = RunRecord::new(identity, Metrics { vpr, slam: None }, timings, provenance);
     let committed = dir.commit(record.clone()).map_err(|e| err("results")(&e))?;
     let _ = method.cleanup(&ctx);
-    let _ = frame_label;
     Ok(RunOutcome {
         dir: committed.path,
         record,

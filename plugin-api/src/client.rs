@@ -91,45 +91,57 @@ fn from_json<T: DeserializeOwned>(
     })
 }
 
-/// A loaded baseline root module.
-#[derive(Clone, Copy)]
-pub struct BaselineClient {
-    module: BaselineMod_Ref,
+/// The part of a client that is the same for every plugin kind: metadata, schema,
+/// defaults and instantiation.
+macro_rules! plugin_client {
+    ($(#[$doc:meta])* $client:ident, $module:ty, $instance:ident) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy)]
+        pub struct $client {
+            module: $module,
+        }
+
+        impl $client {
+            /// Wraps a root module (from the host's loader or a plugin's own
+            /// `eventlab_root_module()`).
+            pub fn new(module: $module) -> Self {
+                Self { module }
+            }
+            /// What the plugin says about itself.
+            pub fn info(&self) -> PluginInfo {
+                self.module.info()()
+            }
+            /// JSON Schema of its params (`null` when the plugin's schema is not JSON; the
+            /// conformance suite reports that).
+            pub fn params_schema(&self) -> serde_json::Value {
+                let text = self.module.params_schema()();
+                serde_json::from_str(text.as_str()).unwrap_or(serde_json::Value::Null)
+            }
+            /// Its default params (YAML text).
+            pub fn default_params_yaml(&self) -> String {
+                self.module.default_params()().into()
+            }
+            /// Creates an instance from complete params.
+            pub fn instantiate(
+                &self,
+                params: &serde_json::Value,
+            ) -> Result<$instance, PluginCallError> {
+                let info = self.info();
+                let name = info.name.as_str();
+                let json = to_json(name, "new", params)?;
+                let obj = unwrap(name, "new", (self.module.new())(RStr::from_str(&json)))?;
+                Ok($instance { obj, name: name.to_string() })
+            }
+        }
+    };
 }
 
-impl BaselineClient {
-    /// Wraps a root module (from the host's loader or a plugin's own `eventlab_root_module()`).
-    pub fn new(module: BaselineMod_Ref) -> Self {
-        Self { module }
-    }
-    /// What the plugin says about itself.
-    pub fn info(&self) -> PluginInfo {
-        self.module.info()()
-    }
-    /// JSON Schema of its params.
-    pub fn params_schema(&self) -> serde_json::Value {
-        let text = self.module.params_schema()();
-        serde_json::from_str(text.as_str()).unwrap_or(serde_json::Value::Null)
-    }
-    /// Its default params (YAML text).
-    pub fn default_params_yaml(&self) -> String {
-        self.module.default_params()().into()
-    }
-    /// Creates an instance from complete params.
-    pub fn instantiate(
-        &self,
-        params: &serde_json::Value,
-    ) -> Result<BaselineInstance, PluginCallError> {
-        let info = self.info();
-        let name = info.name.as_str();
-        let json = to_json(name, "new", params)?;
-        let obj = unwrap(name, "new", (self.module.new())(RStr::from_str(&json)))?;
-        Ok(BaselineInstance {
-            obj,
-            name: name.to_string(),
-        })
-    }
-}
+plugin_client!(
+    /// A loaded baseline root module.
+    BaselineClient,
+    BaselineMod_Ref,
+    BaselineInstance
+);
 
 /// A baseline instance for one run.
 pub struct BaselineInstance {
@@ -187,45 +199,12 @@ impl BaselineInstance {
     }
 }
 
-/// A loaded dataset root module.
-#[derive(Clone, Copy)]
-pub struct DatasetClient {
-    module: DatasetMod_Ref,
-}
-
-impl DatasetClient {
-    /// Wraps a root module.
-    pub fn new(module: DatasetMod_Ref) -> Self {
-        Self { module }
-    }
-    /// What the plugin says about itself.
-    pub fn info(&self) -> PluginInfo {
-        self.module.info()()
-    }
-    /// JSON Schema of its params.
-    pub fn params_schema(&self) -> serde_json::Value {
-        let text = self.module.params_schema()();
-        serde_json::from_str(text.as_str()).unwrap_or(serde_json::Value::Null)
-    }
-    /// Its default params (YAML text).
-    pub fn default_params_yaml(&self) -> String {
-        self.module.default_params()().into()
-    }
-    /// Creates an instance from complete params.
-    pub fn instantiate(
-        &self,
-        params: &serde_json::Value,
-    ) -> Result<DatasetInstance, PluginCallError> {
-        let info = self.info();
-        let name = info.name.as_str();
-        let json = to_json(name, "new", params)?;
-        let obj = unwrap(name, "new", (self.module.new())(RStr::from_str(&json)))?;
-        Ok(DatasetInstance {
-            obj,
-            name: name.to_string(),
-        })
-    }
-}
+plugin_client!(
+    /// A loaded dataset root module.
+    DatasetClient,
+    DatasetMod_Ref,
+    DatasetInstance
+);
 
 /// A dataset instance.
 pub struct DatasetInstance {

@@ -262,33 +262,44 @@ fn check_identity(
     Ok(())
 }
 
-/// The library's version string as it claims it (for messages when the layout differs).
-fn claimed_version<M: RootModule>(header: &abi_stable::library::LibHeader) -> String {
-    let _ = std::marker::PhantomData::<M>;
-    header.version_strings().version.to_string()
+/// Loads the root module `M` from `path` (once per library: `lib_header_from_path` +
+/// `init_root_module`), mapping every failure to its sentence. A library of the other kind
+/// is reported as such rather than as a layout mismatch.
+fn load_module<M: RootModule>(
+    name: &str,
+    path: &Path,
+    fix: &str,
+    kind: Kind,
+    is_other_kind: fn(&abi_stable::library::LibHeader) -> bool,
+) -> Result<M, LoadError> {
+    let header =
+        lib_header_from_path(path).map_err(|e| map_library_error(name, path, kind, fix, e))?;
+    header.init_root_module::<M>().map_err(|e| {
+        if is_other_kind(header) {
+            let actual = match kind {
+                Kind::Baseline => Kind::Dataset,
+                Kind::Dataset => Kind::Baseline,
+            };
+            return LoadError::WrongKind {
+                name: name.into(),
+                path: path.into(),
+                expected: kind,
+                actual,
+            };
+        }
+        let mut err = map_library_error(name, path, kind, fix, e);
+        if let LoadError::IncompatibleLayout { plugin_version, .. } = &mut err {
+            // The version the library claims, so the message shows both sides.
+            *plugin_version = header.version_strings().version.to_string();
+        }
+        err
+    })
 }
 
 /// Loads the baseline library at `path`, registered as `name`. `fix` is the command that
 /// rebuilds it (quoted in errors).
 pub fn load_baseline(name: &str, path: &Path, fix: &str) -> Result<LoadedBaseline, LoadError> {
-    let header = lib_header_from_path(path)
-        .map_err(|e| map_library_error(name, path, Kind::Baseline, fix, e))?;
-    let claimed = claimed_version::<BaselineMod_Ref>(header);
-    let module = header.init_root_module::<BaselineMod_Ref>().map_err(|e| {
-        let mut err = map_library_error(name, path, Kind::Baseline, fix, e);
-        if let LoadError::IncompatibleLayout { plugin_version, .. } = &mut err {
-            *plugin_version = claimed.clone();
-        }
-        if is_dataset_library(header) {
-            return LoadError::WrongKind {
-                name: name.into(),
-                path: path.into(),
-                expected: Kind::Baseline,
-                actual: Kind::Dataset,
-            };
-        }
-        err
-    })?;
+    let module: BaselineMod_Ref = load_module(name, path, fix, Kind::Baseline, is_dataset_library)?;
     let meta = PluginMeta::from(module.info()());
     check_identity(name, path, Kind::Baseline, &meta)?;
     Ok(LoadedBaseline {
@@ -300,24 +311,7 @@ pub fn load_baseline(name: &str, path: &Path, fix: &str) -> Result<LoadedBaselin
 
 /// Loads the dataset library at `path`, registered as `name`.
 pub fn load_dataset(name: &str, path: &Path, fix: &str) -> Result<LoadedDataset, LoadError> {
-    let header = lib_header_from_path(path)
-        .map_err(|e| map_library_error(name, path, Kind::Dataset, fix, e))?;
-    let claimed = claimed_version::<DatasetMod_Ref>(header);
-    let module = header.init_root_module::<DatasetMod_Ref>().map_err(|e| {
-        let mut err = map_library_error(name, path, Kind::Dataset, fix, e);
-        if let LoadError::IncompatibleLayout { plugin_version, .. } = &mut err {
-            *plugin_version = claimed.clone();
-        }
-        if is_baseline_library(header) {
-            return LoadError::WrongKind {
-                name: name.into(),
-                path: path.into(),
-                expected: Kind::Dataset,
-                actual: Kind::Baseline,
-            };
-        }
-        err
-    })?;
+    let module: DatasetMod_Ref = load_module(name, path, fix, Kind::Dataset, is_baseline_library)?;
     let meta = PluginMeta::from(module.info()());
     check_identity(name, path, Kind::Dataset, &meta)?;
     Ok(LoadedDataset {

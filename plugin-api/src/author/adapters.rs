@@ -3,7 +3,7 @@
 use abi_stable::{
     prefix_type::PrefixTypeTrait,
     sabi_trait::TD_Opaque,
-    std_types::{RBox, RResult, RStr, RString},
+    std_types::{RResult, RStr, RString},
 };
 use serde::{de::DeserializeOwned, Serialize};
 
@@ -172,12 +172,4 @@ pub fn dataset_module<D: Dataset>() -> DatasetMod_Ref {
         new: dataset_new::<D>,
     }
     .leak_into_prefix()
-}
-
-#[allow(dead_code)]
-fn _assert_boxes_are_send(b: BaselineBox, d: DatasetBox) -> (RBox<()>, RBox<()>) {
-    fn is_send<T: Send>(_: &T) {}
-    is_send(&b);
-    is_send(&d);
-    (RBox::new(()), RBox::new(()))
 }

@@ -17,7 +17,10 @@ use eventlab_plugin_api::types::{
 };
 use eventlab_plugin_api::PluginKind;
 
-use crate::{fixtures, params_from_defaults, run_cases, Case, CaseResult};
+use crate::{
+    check_info, check_schema, check_unknown_key_refused, fixtures, params_from_defaults, run_cases,
+    Case, CaseResult,
+};
 
 struct Fixture {
     _dir: tempfile::TempDir,
@@ -193,45 +196,8 @@ pub fn run_suite_with(
         fx.get().ok_or_else(|| "fixture".to_string())
     };
     let cases: Vec<Case<'_>> = vec![
-        (
-            "info",
-            Box::new(|| {
-                if info.kind != PluginKind::Baseline {
-                    return Err("PluginInfo.kind is not Baseline".into());
-                }
-                if name.is_empty()
-                    || !name
-                        .chars()
-                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-                {
-                    return Err(format!(
-                        "name {name:?} must be lowercase letters, digits and _"
-                    ));
-                }
-                let host_major = eventlab_plugin_api::API_VERSION.split('.').next();
-                if info.api_version.as_str().split('.').next() != host_major {
-                    return Err(format!(
-                        "api_version {} has another major than {}",
-                        info.api_version,
-                        eventlab_plugin_api::API_VERSION
-                    ));
-                }
-                if info.version.as_str().split('.').count() != 3 {
-                    return Err(format!(
-                        "version {:?} is not major.minor.patch",
-                        info.version
-                    ));
-                }
-                Ok(())
-            }),
-        ),
-        (
-            "schema",
-            Box::new(|| match client.params_schema() {
-                serde_json::Value::Object(_) => Ok(()),
-                other => Err(format!("params schema is not a JSON object: {other}")),
-            }),
-        ),
+        ("info", Box::new(|| check_info(&info, PluginKind::Baseline))),
+        ("schema", Box::new(|| check_schema(client.params_schema()))),
         (
             "defaults",
             Box::new(|| instance(&client, overrides).map(|_| ())),
@@ -239,20 +205,9 @@ pub fn run_suite_with(
         (
             "invalid-params",
             Box::new(|| {
-                let params = params_from_defaults(
-                    &client.default_params_yaml(),
-                    &serde_json::json!({"__not_a_parameter__": 1}),
-                )?;
-                match client.instantiate(&params) {
-                    Ok(_) => Err(
-                        "an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])"
-                            .into(),
-                    ),
-                    Err(e) if e.code == "invalid-params" => Ok(()),
-                    Err(e) => Err(format!(
-                        "an unknown key gave {e} instead of an invalid-params error"
-                    )),
-                }
+                check_unknown_key_refused(&client.default_params_yaml(), overrides, |p| {
+                    client.instantiate(p)
+                })
             }),
         ),
         (

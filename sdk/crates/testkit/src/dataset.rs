@@ -15,7 +15,10 @@ use eventlab_plugin_api::ffi::DatasetMod_Ref;
 use eventlab_plugin_api::types::PrepareRequest;
 use eventlab_plugin_api::PluginKind;
 
-use crate::{params_from_defaults, run_cases, Case, CaseResult};
+use crate::{
+    check_info, check_schema, check_unknown_key_refused, params_from_defaults, run_cases, Case,
+    CaseResult,
+};
 
 /// Where the suite finds downloaded files for sequences that need them.
 #[derive(Debug, Clone, Default)]
@@ -89,6 +92,11 @@ fn check_events(path: &Path, sensor: [u16; 2]) -> Result<(u64, String), String> 
 pub fn run_suite(client: DatasetClient, inputs: &Inputs, filter: Option<&str>) -> Vec<CaseResult> {
     let info = client.info();
     let name = info.name.as_str().to_string();
+    let dataset_overrides = if inputs.overrides.is_null() {
+        serde_json::json!({})
+    } else {
+        inputs.overrides.clone()
+    };
     let prefix = format!("kind=dataset plugin={name}");
     let dir = tempfile::tempdir();
     let root = dir
@@ -111,39 +119,8 @@ pub fn run_suite(client: DatasetClient, inputs: &Inputs, filter: Option<&str>) -
         Ok((seq, d.sensor))
     };
     let cases: Vec<Case<'_>> = vec![
-        (
-            "info",
-            Box::new(|| {
-                if info.kind != PluginKind::Dataset {
-                    return Err("PluginInfo.kind is not Dataset".into());
-                }
-                if name.is_empty()
-                    || !name
-                        .chars()
-                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-                {
-                    return Err(format!(
-                        "name {name:?} must be lowercase letters, digits and _"
-                    ));
-                }
-                if info.api_version.as_str().split('.').next()
-                    != eventlab_plugin_api::API_VERSION.split('.').next()
-                {
-                    return Err(format!(
-                        "api_version {} has another major",
-                        info.api_version
-                    ));
-                }
-                Ok(())
-            }),
-        ),
-        (
-            "schema",
-            Box::new(|| match client.params_schema() {
-                serde_json::Value::Object(_) => Ok(()),
-                other => Err(format!("params schema is not a JSON object: {other}")),
-            }),
-        ),
+        ("info", Box::new(|| check_info(&info, PluginKind::Dataset))),
+        ("schema", Box::new(|| check_schema(client.params_schema()))),
         (
             "defaults",
             Box::new(|| instance(&client, inputs).map(|_| ())),
@@ -151,20 +128,9 @@ pub fn run_suite(client: DatasetClient, inputs: &Inputs, filter: Option<&str>) -
         (
             "invalid-params",
             Box::new(|| {
-                let params = params_from_defaults(
-                    &client.default_params_yaml(),
-                    &serde_json::json!({"__not_a_parameter__": 1}),
-                )?;
-                match client.instantiate(&params) {
-                    Ok(_) => Err(
-                        "an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])"
-                            .into(),
-                    ),
-                    Err(e) if e.code == "invalid-params" => Ok(()),
-                    Err(e) => Err(format!(
-                        "an unknown key gave {e} instead of an invalid-params error"
-                    )),
-                }
+                check_unknown_key_refused(&client.default_params_yaml(), &dataset_overrides, |p| {
+                    client.instantiate(p)
+                })
             }),
         ),
         (

@@ -88,3 +88,70 @@ pub fn params_from_defaults(
     }
     Ok(base)
 }
+
+/// The `info` case of every suite: kind, name, API major and version shape.
+pub(crate) fn check_info(
+    info: &eventlab_plugin_api::PluginInfo,
+    kind: eventlab_plugin_api::PluginKind,
+) -> Result<(), String> {
+    let name = info.name.as_str();
+    if info.kind != kind {
+        return Err(format!("PluginInfo.kind is not {kind}"));
+    }
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+    {
+        return Err(format!(
+            "name {name:?} must be lowercase letters, digits and _"
+        ));
+    }
+    let host_major = eventlab_plugin_api::API_VERSION.split('.').next();
+    if info.api_version.as_str().split('.').next() != host_major {
+        return Err(format!(
+            "api_version {} has another major than {}",
+            info.api_version,
+            eventlab_plugin_api::API_VERSION
+        ));
+    }
+    if info.version.as_str().split('.').count() != 3 {
+        return Err(format!(
+            "version {:?} is not major.minor.patch",
+            info.version
+        ));
+    }
+    Ok(())
+}
+
+/// The `schema` case: the params schema is a JSON object.
+pub(crate) fn check_schema(schema: serde_json::Value) -> Result<(), String> {
+    match schema {
+        serde_json::Value::Object(_) => Ok(()),
+        other => Err(format!("params schema is not a JSON object: {other}")),
+    }
+}
+
+/// The `invalid-params` case: the defaults (with the suite's overrides) plus one unknown
+/// key must be refused with an `invalid-params` error, not accepted and not a panic.
+pub(crate) fn check_unknown_key_refused<T>(
+    defaults_yaml: &str,
+    overrides: &serde_json::Value,
+    instantiate: impl FnOnce(
+        &serde_json::Value,
+    ) -> Result<T, eventlab_plugin_api::client::PluginCallError>,
+) -> Result<(), String> {
+    let mut params = params_from_defaults(defaults_yaml, overrides)?;
+    if let Some(m) = params.as_object_mut() {
+        m.insert("__not_a_parameter__".into(), 1.into());
+    }
+    match instantiate(&params) {
+        Ok(_) => {
+            Err("an unknown parameter key was accepted (use #[serde(deny_unknown_fields)])".into())
+        }
+        Err(e) if e.code == "invalid-params" => Ok(()),
+        Err(e) => Err(format!(
+            "an unknown key gave {e} instead of an invalid-params error"
+        )),
+    }
+}
