@@ -207,7 +207,7 @@ impl Layer {
             rng.shuffle(&mut order);
             for &k in &order {
                 self.step(&inputs[k], k, prev_fire);
-                if step % 10 == 0 {
+                if step.is_multiple_of(10) {
                     let pt = ((total - step) as f64 / total as f64).powi(2) as f32;
                     self.eta_ip = init_ip * pt;
                     self.eta_stdp = init_stdp * pt;

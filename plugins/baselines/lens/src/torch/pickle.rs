@@ -288,7 +288,7 @@ impl Machine<'_> {
         }
     }
     fn set_items(&mut self, items: Vec<Value>) -> Result<(), PickleError> {
-        if items.len() % 2 != 0 {
+        if !items.len().is_multiple_of(2) {
             return self.fail("odd number of items for SETITEMS");
         }
         let i = self.container_at(0)?;
