@@ -8,13 +8,10 @@
 
 use std::path::Path;
 
-use eventlab_core::{atomic, EventChunk, EventSource};
-use eventlab_events::{EventFileMeta, StandardWriter};
+use eventlab_core::{atomic, EventSource};
+use eventlab_events::{write_standard, EventFileMeta, StreamError};
 use eventlab_plugin_api::PluginError;
 use serde::{Deserialize, Serialize};
-
-/// Events per chunk handed from the reader to the writer.
-const CHUNK: usize = 1 << 18;
 
 /// What the stamp records.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -69,15 +66,10 @@ pub fn convert<S: EventSource>(
     }
     let write_err =
         |e: &dyn std::fmt::Display| PluginError::io(format!("{}: {e}", events.display()));
-    let mut writer = StandardWriter::create(events, meta).map_err(|e| write_err(&e))?;
-    let mut chunk = EventChunk::default();
-    while source
-        .next_chunk(&mut chunk, CHUNK)
-        .map_err(|e| PluginError::bad_data(e.to_string()))?
-    {
-        writer.append(&chunk).map_err(|e| write_err(&e))?;
-    }
-    let summary = writer.finish().map_err(|e| write_err(&e))?;
+    let summary = write_standard(&mut source, events, meta).map_err(|e| match e {
+        StreamError::Source(e) => PluginError::bad_data(e.to_string()),
+        StreamError::Write(e) => write_err(&e),
+    })?;
     let json = serde_json::to_vec_pretty(stamp).map_err(PluginError::other)?;
     atomic::write_bytes(&stamp_path(events), &json).map_err(|e| write_err(&e))?;
     Ok(summary.n_events)

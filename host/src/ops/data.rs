@@ -7,8 +7,8 @@
 
 use std::path::{Path, PathBuf};
 
-use eventlab_core::{EventChunk, EventSource};
-use eventlab_events::{EventFileMeta, EventReader, StandardWriter, WriteSummary};
+use eventlab_core::EventSource;
+use eventlab_events::{EventFileMeta, EventReader, WriteSummary};
 
 /// Why a conversion failed.
 #[derive(Debug, thiserror::Error)]
@@ -67,15 +67,10 @@ fn pump<S: EventSource>(
             .unwrap_or_default(),
         source_sha256: sha,
     };
-    let mut writer = StandardWriter::create(output, &meta)?;
-    let mut chunk = EventChunk::default();
-    while src
-        .next_chunk(&mut chunk, 1 << 20)
-        .map_err(|e| ConvertError::Input(e.to_string()))?
-    {
-        writer.append(&chunk)?;
-    }
-    Ok(writer.finish()?)
+    eventlab_events::write_standard(&mut src, output, &meta).map_err(|e| match e {
+        eventlab_events::StreamError::Source(e) => ConvertError::Input(e.to_string()),
+        eventlab_events::StreamError::Write(e) => ConvertError::Output(e),
+    })
 }
 
 /// Converts `input` into the standard event file `output`.

@@ -27,6 +27,7 @@ pub mod meta;
 mod open;
 mod rawchunk;
 pub mod reader;
+pub mod stream;
 pub mod writer;
 
 pub use error::EventsError;
@@ -34,4 +35,5 @@ pub use info::{info, info_with, EventFileInfo};
 pub use layout::{LayoutMapping, PolarityEncoding};
 pub use meta::{EventFileMeta, FORMAT_VERSION};
 pub use reader::{EventReader, OnUnsorted, ReadOptions};
+pub use stream::{write_standard, StreamError};
 pub use writer::{Compression, StandardWriter, WriteOptions, WriteSummary};
