@@ -23,6 +23,8 @@ pub enum Format {
     RosBag,
     /// AEDAT 4.0 (iniVation DV).
     Aedat4,
+    /// AEDAT 2.0 (jAER).
+    Aedat2,
     /// Prophesee RAW, EVT 2.0.
     Evt2,
     /// Prophesee RAW, EVT 3.0.
@@ -41,6 +43,7 @@ impl Format {
             Format::EcdZip => "ECD text in zip",
             Format::RosBag => "ROS1 bag",
             Format::Aedat4 => "AEDAT 4.0",
+            Format::Aedat2 => "AEDAT 2.0 (jAER)",
             Format::Evt2 => "Prophesee EVT 2.0",
             Format::Evt3 => "Prophesee EVT 3.0",
             Format::Dat => "Prophesee DAT",
@@ -82,9 +85,12 @@ pub fn detect_format(path: &Path) -> Result<Format, FormatError> {
     if head.starts_with(b"#!AER-DAT4.0") {
         return Ok(Format::Aedat4);
     }
+    if head.starts_with(crate::aedat2::header::MAGIC) {
+        return Ok(Format::Aedat2);
+    }
     if head.starts_with(b"#!AER-DAT") {
         return Err(Ctx::new(path, Format::Aedat4).unsupported(format!(
-            "{} (only AEDAT 4.0 is read; convert with dv-processing)",
+            "{} (AEDAT 2.0 and 4.0 are read; convert AEDAT 3.x with dv-processing)",
             String::from_utf8_lossy(&head[..head.len().min(12)])
         )));
     }
@@ -117,7 +123,7 @@ pub fn detect_format(path: &Path) -> Result<Format, FormatError> {
     }
     let shown: String = head.iter().take(16).map(|b| format!("{b:02x}")).collect();
     Err(unknown(format!(
-        "first bytes {shown} match no supported format (ROS bag, AEDAT 4.0, Prophesee RAW/DAT, \
+        "first bytes {shown} match no supported format (ROS bag, AEDAT 2.0/4.0, Prophesee RAW/DAT, \
          Parquet, zip, `t x y p` text)"
     )))
 }

@@ -7,6 +7,7 @@
 //! | the same inside a `.zip` | [`open_ecd_zip`] | ns | same |
 //! | ROS1 bag v2.0, `dvs_msgs/EventArray` or `event_camera_msgs/EventPacket` (evt3, mono) | [`BagEventReader`] | ns (EventArray: ROS time; EventPacket: sensor clock) | the first message's width/height |
 //! | AEDAT 4.0 (iniVation DV) | [`Aedat4Reader`] | µs | the XML info node |
+//! | AEDAT 2.0 (jAER; DAVIS346/DAVIS240/DVS128), pixels mirrored to a top-left origin | [`Aedat2Reader`] | µs (camera clock, 32-bit wraps unwrapped) | the `# AEChip:` header line, else [`OpenOptions::aedat2_layout`] + [`OpenOptions::sensor`] |
 //! | Prophesee RAW EVT 2.0 / EVT 3.0 | [`RawReader`] | µs | `% geometry`/`% format` header, or the plugin name |
 //! | Prophesee DAT | [`DatReader`] | µs | `% Width`/`% Height` header |
 //! | Parquet with columns t (µs), x, y, p | `ParquetReader` (feature `parquet`, default on) | µs, or a TIMESTAMP column's unit | [`OpenOptions::sensor`] |
@@ -42,6 +43,7 @@
 
 #![deny(missing_docs)]
 
+mod aedat2;
 mod aedat4;
 mod check;
 mod decimal;
@@ -56,6 +58,9 @@ mod prophesee;
 mod rosbag;
 mod zip;
 
+pub use aedat2::address::Aedat2Layout;
+pub use aedat2::header::{known_chip, Aedat2Header, KnownChip};
+pub use aedat2::reader::Aedat2Reader;
 pub use aedat4::reader::{Aedat4Compression, Aedat4Reader};
 pub use aedat4::xml::StreamDescription;
 pub use check::{BackwardsStep, DecodeStats};
@@ -146,6 +151,7 @@ pub fn open(path: &Path, opts: &OpenOptions) -> Result<AnyReader, FormatError> {
         Format::Dat => Box::new(DatReader::open(path, opts)?),
         Format::RosBag => Box::new(BagEventReader::open(path, opts)?),
         Format::Aedat4 => Box::new(Aedat4Reader::open(path, opts)?),
+        Format::Aedat2 => Box::new(Aedat2Reader::open(path, opts)?),
         Format::EcdZip => Box::new(open_ecd_zip(path, opts)?),
         #[cfg(feature = "parquet")]
         Format::Parquet => Box::new(ParquetReader::open(path, opts)?),

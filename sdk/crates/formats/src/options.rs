@@ -1,6 +1,7 @@
-//! How a file is opened: time-order policy, bag topic, sensor override, forced format.
+//! How a file is opened: time-order policy, bag topic, sensor override, forced format,
+//! AEDAT 2.0 address layout.
 
-use crate::Format;
+use crate::{Aedat2Layout, Format};
 use eventlab_core::{SensorSize, TimeUnit};
 
 /// What to do when a timestamp is smaller than the previous event's.
@@ -37,6 +38,10 @@ pub struct OpenOptions {
     /// Zip archives: the member holding the events (default: `events.txt`, else the only
     /// `.txt` member).
     pub zip_member: Option<String>,
+    /// AEDAT 2.0: the address-word layout, for files whose header names no chip or one
+    /// this crate does not know (`None`: the header's `# AEChip:` decides; an unknown chip
+    /// is an error). Contradicting a chip the header names is an error.
+    pub aedat2_layout: Option<Aedat2Layout>,
 }
 
 impl OpenOptions {
@@ -67,6 +72,11 @@ impl OpenOptions {
     /// Forces a format.
     pub fn format(mut self, format: Format) -> Self {
         self.format = Some(format);
+        self
+    }
+    /// Declares the AEDAT 2.0 address layout.
+    pub fn aedat2_layout(mut self, layout: Aedat2Layout) -> Self {
+        self.aedat2_layout = Some(layout);
         self
     }
     /// Names the zip member to read.
