@@ -498,9 +498,28 @@ fn run_one(
                 })
                 .collect()
         };
+        let name = if m.name.is_empty() {
+            format!("m{i}")
+        } else {
+            m.name.clone()
+        };
+        // Method-defined places (plugin-api 1.1) replace the frames for this matrix; they
+        // are kept in the run directory so the ground truth can be rebuilt from it.
+        let method_by_id;
+        let (ref_lookup, query_lookup, places_file) = match &m.places {
+            None => (&by_id[0], &by_id[1], None),
+            Some(mp) => {
+                mp.check_covers(&sm.ref_place_ids, &sm.query_place_ids)
+                    .map_err(|e| err("metrics")(&format!("matrix {}: {e}", m.path.display())))?;
+                method_by_id = [method_lookup(&mp.reference), method_lookup(&mp.query)];
+                let file = format!("places_{name}.json");
+                dir.add_json(&file, mp).map_err(|e| err("results")(&e))?;
+                (&method_by_id[0], &method_by_id[1], Some(file))
+            }
+        };
         let t0 = Instant::now();
-        let rp = pick(&by_id[0], &sm.ref_place_ids, "reference")?;
-        let qp = pick(&by_id[1], &sm.query_place_ids, "query")?;
+        let rp = pick(ref_lookup, &sm.ref_place_ids, "reference")?;
+        let qp = pick(query_lookup, &sm.query_place_ids, "query")?;
         let (gt, _report) =
             build_ground_truth_with_report(&rp, &tracks[0], &qp, &tracks[1], &gt_params)
                 .map_err(|e| err("ground truth")(&e))?;
@@ -514,11 +533,6 @@ fn run_one(
             },
         )
         .map_err(|e| err("metrics")(&e))?;
-        let name = if m.name.is_empty() {
-            format!("m{i}")
-        } else {
-            m.name.clone()
-        };
         let stem = format!("matrix_{name}");
         let (npy, _) = dir.add_matrix(&stem, &sm).map_err(|e| err("results")(&e))?;
         let gt_side = GroundTruthSidecar {
@@ -529,6 +543,9 @@ fn run_one(
                 "tolerance": cfg.ground_truth_tolerance,
                 "tolerance_unit": if tracks[0].frame().is_some() { "m" } else { "route_pct" },
                 "builder": serde_json::to_value(&gt_params).unwrap_or_default(),
+                // Where the place spans came from: the host's frames, or the method's own
+                // places saved beside the matrix.
+                "places": places_file.as_deref().unwrap_or("frames"),
             }),
         };
         let (gt_npy, _) = dir
@@ -591,6 +608,24 @@ fn run_one(
 }
 
 /// The frame parameters as the results store labels them (flat, with units in the names).
+/// Id → place for a method's own places (ids were checked unique).
+fn method_lookup(
+    places: &[eventlab_plugin_api::types::MethodPlace],
+) -> std::collections::HashMap<u32, Place> {
+    places
+        .iter()
+        .map(|p| {
+            let place = Place {
+                id: p.id,
+                t_start: p.t_start,
+                t_end: p.t_end,
+                n_events: p.n_events,
+            };
+            (p.id, place)
+        })
+        .collect()
+}
+
 fn record_params(p: &FrameParams) -> serde_json::Map<String, serde_json::Value> {
     let mut m = serde_json::Map::new();
     m.insert("generator".into(), "frames".into());

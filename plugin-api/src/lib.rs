@@ -31,6 +31,7 @@ pub mod error;
 mod export;
 pub mod ffi;
 pub mod info;
+mod places;
 pub mod types;
 
 pub use author::{Baseline, Dataset};

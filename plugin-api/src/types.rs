@@ -7,6 +7,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
+pub use crate::places::{MethodPlace, MethodPlaces};
+
 /// A number with its time unit (`ns`, `us`, `ms`, `s`): offsets and durations always carry
 /// their unit (the original mixed seconds and microseconds under one key).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -121,7 +123,11 @@ pub enum MatrixKind {
 }
 
 /// One score matrix a method produced.
+///
+/// `#[non_exhaustive]`: build it with [`MatrixOutput::new`] and the `with_*` methods, so a
+/// field added in a later minor version is not a source break for plugin authors.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct MatrixOutput {
     /// A `.npy` float32/float64 [n_ref, n_query] file with an eventlab sidecar
     /// (`<name>.json`: orientation, kind, ref/query place ids; eventlab-core's
@@ -134,6 +140,38 @@ pub struct MatrixOutput {
     /// Whether this is the method's headline result (exactly one should be).
     #[serde(default)]
     pub primary: bool,
+    /// Places the method defined itself (since plugin-api 1.1). `None`: the sidecar's place
+    /// ids are frame indices of the host's frames files (the usual case). `Some`: the ids
+    /// name entries of these lists instead, and the host builds the ground truth from their
+    /// time spans; for methods that slice the events themselves (Sparse-Event-VPR's
+    /// constant-event-count frames). Older hosts never see it: they refuse 1.1 plugins.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub places: Option<MethodPlaces>,
+}
+
+impl MatrixOutput {
+    /// A matrix at `path`, not primary, whose place ids are the host's frame indices.
+    pub fn new(path: impl Into<PathBuf>, name: impl Into<String>, kind: MatrixKind) -> Self {
+        Self {
+            path: path.into(),
+            name: name.into(),
+            kind,
+            primary: false,
+            places: None,
+        }
+    }
+
+    /// Marks (or unmarks) this matrix as the method's headline result.
+    pub fn with_primary(mut self, primary: bool) -> Self {
+        self.primary = primary;
+        self
+    }
+
+    /// Declares the method's own places (see [`MatrixOutput::places`]).
+    pub fn with_places(mut self, places: MethodPlaces) -> Self {
+        self.places = Some(places);
+        self
+    }
 }
 
 /// A trajectory a SLAM method produced.

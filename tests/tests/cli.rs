@@ -98,6 +98,64 @@ fn run_on_the_synthetic_dataset_writes_a_run_directory() {
     assert!(rec["timings"]["frames_s"].as_f64().is_some());
 }
 
+#[test]
+fn event_count_sparse_event_scores_against_its_own_places() {
+    // sparse_event with multiplier_factor slices the events itself and declares its places
+    // (plugin-api 1.1); the host must build the ground truth from those spans. Were the
+    // ids read as frame indices (1 s frames, other spans), day vs day2 would not score.
+    let root = workspace_root();
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    let cache = dir.path().join("cache");
+    let out = run_eventlab(
+        &root,
+        &[
+            "run",
+            "sparse_event",
+            "synthetic",
+            "day",
+            "day2",
+            "--json",
+            "--results",
+            results.to_str().unwrap(),
+            "--set",
+            &format!("data_path={}", dir.path().join("data").display()),
+            "--set",
+            "ground_truth_tolerance=25",
+            "--set",
+            "baselines.sparse_event.multiplier_factor=3",
+        ],
+        &[("EVENTLAB_CACHE_DIR", cache.to_str().unwrap())],
+    );
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    let record = find_file(&results, "record.json")
+        .unwrap_or_else(|| panic!("no record.json under {}:\n{t}", results.display()));
+    let run_dir = record.parent().unwrap();
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
+    let seq = rec["metrics"]["vpr"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["matrix"] == "subset_seq")
+        .unwrap_or_else(|| panic!("no subset_seq in {rec}"));
+    let r1 = seq["recall_at_k"][0]["optimistic"].as_f64().unwrap();
+    assert!(r1 > 0.8, "R@1 {r1} against the method's places:\n{t}");
+    let gt: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run_dir.join("gt_subset_seq.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(gt["params"]["places"], "places_subset_seq.json", "{gt}");
+    let places: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run_dir.join("places_subset_seq.json")).unwrap(),
+    )
+    .unwrap();
+    let reference = places["reference"].as_array().unwrap();
+    assert!(reference.len() > 20, "{} reference places", reference.len());
+    assert_eq!(reference[0]["n_events"], 450, "3 x 150 selected-pixel events");
+}
+
 fn find_file(dir: &Path, name: &str) -> Option<std::path::PathBuf> {
     for e in std::fs::read_dir(dir).ok()?.flatten() {
         let p = e.path();

@@ -17,6 +17,10 @@
 //!   `#[serde(default)]`; new variants of JSON enums only when older hosts never receive
 //!   them unasked.
 //!
+//! - JSON structs that plugins build are `#[non_exhaustive]` with a constructor and
+//!   `with_*` methods ([`MatrixOutput::new`](crate::types::MatrixOutput::new)), so a new
+//!   field is not a source break for plugin authors either.
+//!
 //! ## Forbidden without a major version
 //! - Removing, reordering or retyping a root-module field or a `PluginInfo`/`PluginError`
 //!   field; moving `last_prefix_field`.
@@ -31,3 +35,10 @@
 //! ## What a major bump costs
 //! Every plugin is rebuilt (`eventlab plugins build`); community plugins pinned to an old
 //! revision must be updated. The host names both versions and the fix when it refuses one.
+//!
+//! ## History
+//! - **1.1.0**: [`MatrixOutput::places`](crate::types::MatrixOutput::places), a method's
+//!   own places ([`MethodPlaces`](crate::types::MethodPlaces)) for ground truth; the
+//!   `MatrixOutput` constructor and `#[non_exhaustive]`. Hosts at 1.0 refuse 1.1 plugins,
+//!   so they never misread such a matrix's ids as frame indices.
+//! - **1.0.0**: the first stable API.

@@ -95,12 +95,7 @@ impl Baseline for TemplateBaseline {
             )));
         }
         Ok(MethodOutput::Matrices {
-            matrices: vec![MatrixOutput {
-                path,
-                name: "raw".into(),
-                kind: MatrixKind::Distance,
-                primary: true,
-            }],
+            matrices: vec![MatrixOutput::new(path, "raw", MatrixKind::Distance).with_primary(true)],
         })
     }
 

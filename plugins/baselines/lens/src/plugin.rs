@@ -159,19 +159,10 @@ impl Baseline for LensBaseline {
                 seq.display()
             )));
         }
-        let mut matrices = vec![MatrixOutput {
-            path: raw,
-            name: "raw".into(),
-            kind: MatrixKind::Similarity,
-            primary: !has_seq,
-        }];
+        let mut matrices =
+            vec![MatrixOutput::new(raw, "raw", MatrixKind::Similarity).with_primary(!has_seq)];
         if has_seq {
-            matrices.push(MatrixOutput {
-                path: seq,
-                name: "seq".into(),
-                kind: MatrixKind::Similarity,
-                primary: true,
-            });
+            matrices.push(MatrixOutput::new(seq, "seq", MatrixKind::Similarity).with_primary(true));
         }
         Ok(MethodOutput::Matrices { matrices })
     }

@@ -98,12 +98,9 @@ impl Baseline for SadBaseline {
                     path.display()
                 )));
             }
-            matrices.push(MatrixOutput {
-                path,
-                name: name.into(),
-                kind: MatrixKind::Distance,
-                primary: i == headline,
-            });
+            matrices.push(
+                MatrixOutput::new(path, name, MatrixKind::Distance).with_primary(i == headline),
+            );
         }
         Ok(MethodOutput::Matrices { matrices })
     }

@@ -28,16 +28,40 @@ pub struct EventCountFrames {
     pub places: Vec<Place>,
 }
 
+/// How to slice one traverse's events.
+#[derive(Debug, Clone, Copy)]
+pub struct SliceSpec<'a> {
+    /// Sensor width in pixels.
+    pub width: usize,
+    /// Sensor height in pixels.
+    pub height: usize,
+    /// The selected pixels, in descriptor order.
+    pub pixels: &'a [Pixel],
+    /// `K`: selected-pixel events per slice.
+    pub events_per_frame: usize,
+    /// Per-pixel count clip.
+    pub burst_threshold: u32,
+    /// Only events with `start <= t < end` are sliced (the span of the host's frames, so
+    /// both variants see the same part of the recording: start offsets included); `None`
+    /// uses the whole stream.
+    pub span: Option<(i64, i64)>,
+}
+
 /// Builds constant-event-count sparse frames from `source`.
 pub fn event_count_frames<S: EventSource>(
     source: &mut S,
     traverse: &'static str,
-    width: usize,
-    height: usize,
-    pixels: &[Pixel],
-    events_per_frame: usize,
-    burst_threshold: u32,
+    spec: &SliceSpec<'_>,
 ) -> Result<EventCountFrames, SparseEventError> {
+    let SliceSpec {
+        width,
+        height,
+        pixels,
+        events_per_frame,
+        burst_threshold,
+        span,
+    } = *spec;
+    let (span_start, span_end) = span.unwrap_or((i64::MIN, i64::MAX));
     if events_per_frame == 0 {
         return Err(SparseEventError::Params(
             "events per frame must be at least 1".into(),
@@ -56,7 +80,7 @@ pub fn event_count_frames<S: EventSource>(
     let (mut in_slice, mut t_first) = (0usize, 0i64);
     let mut chunk = EventChunk::default();
     let mut seen = 0u64;
-    loop {
+    'chunks: loop {
         let more =
             source
                 .next_chunk(&mut chunk, 1 << 16)
@@ -68,6 +92,13 @@ pub fn event_count_frames<S: EventSource>(
             break;
         }
         for i in 0..chunk.len() {
+            let t = chunk.t[i];
+            if t < span_start {
+                continue;
+            }
+            if t >= span_end {
+                break 'chunks;
+            }
             let (x, y) = (chunk.x[i] as usize, chunk.y[i] as usize);
             if x >= width || y >= height {
                 return Err(SparseEventError::Events {
@@ -83,7 +114,7 @@ pub fn event_count_frames<S: EventSource>(
                 continue;
             }
             if in_slice == 0 {
-                t_first = chunk.t[i];
+                t_first = t;
             }
             counts[k as usize] += 1;
             in_slice += 1;
@@ -96,7 +127,7 @@ pub fn event_count_frames<S: EventSource>(
                 out.places.push(Place {
                     id,
                     t_start: t_first,
-                    t_end: chunk.t[i] + 1,
+                    t_end: t + 1,
                     n_events: events_per_frame as u64,
                 });
                 counts.iter_mut().for_each(|c| *c = 0);
@@ -131,7 +162,7 @@ mod tests {
         }
         let mut src = MemorySource::new(ev, TimeUnit::Us, Some(SensorSize::new(4, 1)));
         let px = [Pixel { x: 1, y: 0 }, Pixel { x: 3, y: 0 }];
-        let f = event_count_frames(&mut src, "reference", 4, 1, &px, 3, 2).unwrap();
+        let f = event_count_frames(&mut src, "reference", &spec(&px, 3, 2, None)).unwrap();
         // Selected events: t=2(x1) 3(x1) 5(x3) | 6(x1) 7(x3) 8(x1) → two full slices.
         assert_eq!(f.descriptors.data, vec![2.0, 1.0, 2.0, 1.0]);
         assert_eq!(
@@ -154,9 +185,33 @@ mod tests {
         );
         // Clipping at 1 and an incomplete tail (K = 4: 6 selected events → 1 slice).
         let mut src = MemorySource::new(src_events(), TimeUnit::Us, Some(SensorSize::new(4, 1)));
-        let f = event_count_frames(&mut src, "reference", 4, 1, &px, 4, 1).unwrap();
+        let f = event_count_frames(&mut src, "reference", &spec(&px, 4, 1, None)).unwrap();
         assert_eq!(f.places.len(), 1);
         assert_eq!(f.descriptors.data, vec![1.0, 1.0]);
+    }
+
+    #[test]
+    fn span_limits_the_events_sliced() {
+        // Selected events at t = 2 3 5 6 7 8; the span [3, 8) keeps 3 5 6 7.
+        let px = [Pixel { x: 1, y: 0 }, Pixel { x: 3, y: 0 }];
+        let mut src = MemorySource::new(src_events(), TimeUnit::Us, Some(SensorSize::new(4, 1)));
+        let f = event_count_frames(&mut src, "query", &spec(&px, 2, 9, Some((3, 8)))).unwrap();
+        assert_eq!(f.places.len(), 2);
+        assert_eq!((f.places[0].t_start, f.places[0].t_end), (3, 6));
+        assert_eq!((f.places[1].t_start, f.places[1].t_end), (6, 8));
+        // t=3 (x1), t=5 (x3) | t=6 (x1), t=7 (x3).
+        assert_eq!(f.descriptors.data, vec![1.0, 1.0, 1.0, 1.0]);
+    }
+
+    fn spec(px: &[Pixel], k: usize, burst: u32, span: Option<(i64, i64)>) -> SliceSpec<'_> {
+        SliceSpec {
+            width: 4,
+            height: 1,
+            pixels: px,
+            events_per_frame: k,
+            burst_threshold: burst,
+            span,
+        }
     }
 
     fn src_events() -> EventChunk {

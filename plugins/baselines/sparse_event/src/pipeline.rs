@@ -15,7 +15,7 @@ use eventlab_matching::{pairwise_distances, sequence_filter, Descriptors};
 
 use crate::descriptors::{accumulate_activity, sparse_descriptors};
 use crate::error::SparseEventError;
-use crate::event_count::event_count_frames;
+use crate::event_count::{event_count_frames, SliceSpec};
 use crate::params::SparseEventParams;
 use crate::saliency::{sampling_weights, select_pixels, Pixel, SelectionParams};
 
@@ -109,9 +109,11 @@ pub fn run(
 }
 
 /// Runs the constant-event-count variant: pixels from the reference frames, sparse frames
-/// of `multiplier_factor · num_target_pixels` events from each traverse's events.
+/// of `multiplier_factor · num_target_pixels` events from each traverse's events, taken
+/// within the time span its host frames cover (so start offsets apply as for the frames).
 pub fn run_event_count<R: EventSource, Q: EventSource>(
     reference_frames: &mut dyn FrameAccess,
+    query_frames: &dyn FrameAccess,
     reference_events: &mut R,
     query_events: &mut Q,
     params: &SparseEventParams,
@@ -122,37 +124,26 @@ pub fn run_event_count<R: EventSource, Q: EventSource>(
             "the constant-event-count variant needs multiplier_factor (null selects the frame variant)".into(),
         ));
     };
-    if reference_frames.is_empty() {
-        return Err(SparseEventError::Input(
-            "the reference traverse has no frames".into(),
-        ));
-    }
+    check_traverses(reference_frames, query_frames)?;
     let sensor = reference_frames.sensor();
     let (w, h) = (sensor.width as usize, sensor.height as usize);
+    let spans = [frames_span(reference_frames), frames_span(query_frames)];
     let mut timings = StageTimings::default();
     let pixels = choose_pixels(reference_frames, params, &mut timings)?;
+    let spec = |span| SliceSpec {
+        width: w,
+        height: h,
+        pixels: &pixels,
+        events_per_frame: mf as usize * params.num_target_pixels,
+        burst_threshold: params.burst_threshold,
+        span: Some(span),
+    };
     let k = mf as usize * params.num_target_pixels;
     let t = Instant::now();
-    let r = event_count_frames(
-        reference_events,
-        "reference",
-        w,
-        h,
-        &pixels,
-        k,
-        params.burst_threshold,
-    )?;
+    let r = event_count_frames(reference_events, "reference", &spec(spans[0]))?;
     timings.reference_descriptors = t.elapsed();
     let t = Instant::now();
-    let q = event_count_frames(
-        query_events,
-        "query",
-        w,
-        h,
-        &pixels,
-        k,
-        params.burst_threshold,
-    )?;
+    let q = event_count_frames(query_events, "query", &spec(spans[1]))?;
     timings.query_descriptors = t.elapsed();
     if r.places.is_empty() || q.places.is_empty() {
         return Err(SparseEventError::Input(format!(
@@ -168,6 +159,13 @@ pub fn run_event_count<R: EventSource, Q: EventSource>(
         event_count_places: Some((r.places, q.places)),
         timings,
     })
+}
+
+/// `[first frame's start, last frame's end)` of a non-empty frames file.
+fn frames_span(frames: &dyn FrameAccess) -> (i64, i64) {
+    let first = frames.place(0);
+    let last = frames.place(frames.len() - 1);
+    (first.t_start, last.t_end)
 }
 
 /// Distances and sequence filters from the two descriptor sets.

@@ -9,10 +9,12 @@
 //!   stage, so a result can be reproduced and audited.
 //!
 //! The seed is the parameters' `seed`, or the run's seed (`ctx.seed`) when that is `null`.
-//! The constant-event-count variant (`multiplier_factor`) is refused here: its places are
-//! slices of events on the chosen pixels, not the host's frames, and plugin-api 1.0 has no
-//! way to hand the host a method's own places for ground truth. The algorithm itself is
-//! available as [`crate::pipeline::run_event_count`].
+//!
+//! The constant-event-count variant (`multiplier_factor` set) reads the traverses' events
+//! (within the span of the host's frames) and slices them itself, so its places are not the
+//! host's frames: it also writes `event_count_places.json` and declares those places on
+//! every matrix (plugin-api 1.1 `MatrixOutput::places`); the host builds the ground truth
+//! from their time spans.
 
 // abi_stable's `export_root_module` (inside `export_baseline!`) emits an undocumented
 // static; everything written here is documented.
@@ -21,19 +23,25 @@
 use std::path::{Path, PathBuf};
 
 use eventlab_core::atomic;
+use eventlab_events::EventReader;
 use eventlab_frames::FramesFile;
 use eventlab_plugin_api::info::StaticInfo;
-use eventlab_plugin_api::types::{Execution, MatrixKind, MatrixOutput, MethodOutput, RunContext};
-use eventlab_plugin_api::{Baseline, ErrorCode, PluginError};
+use eventlab_plugin_api::types::{
+    Execution, MatrixKind, MatrixOutput, MethodOutput, MethodPlace, MethodPlaces, RunContext,
+};
+use eventlab_plugin_api::{Baseline, PluginError};
 use serde::Serialize;
 
 use crate::error::SparseEventError;
 use crate::params::SparseEventParams;
-use crate::pipeline::{run, SparseEventOutput};
+use crate::pipeline::{run, run_event_count, SparseEventOutput};
 use crate::saliency::Pixel;
 
 /// File name of the run record in the output folder.
 pub const RUN_RECORD: &str = "sparse_event_run.json";
+
+/// File name of the constant-event-count variant's places in the output folder.
+pub const EVENT_COUNT_PLACES: &str = "event_count_places.json";
 
 /// The Sparse-Event-VPR baseline for one run.
 pub struct SparseEventBaseline {
@@ -44,6 +52,11 @@ pub struct SparseEventBaseline {
 #[derive(Debug, Serialize)]
 struct RunRecord<'a> {
     seed: u64,
+    /// `frames` (the host's frames) or `event_count` (multiplier_factor).
+    variant: &'static str,
+    /// Selected-pixel events per place in the event-count variant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    events_per_place: Option<usize>,
     num_target_pixels: usize,
     pixels: &'a [Pixel],
     matrices: Vec<String>,
@@ -89,6 +102,23 @@ fn to_plugin_error(e: SparseEventError) -> PluginError {
     }
 }
 
+fn open_events(path: &Path) -> Result<EventReader, PluginError> {
+    EventReader::open(path).map_err(|e| {
+        PluginError::missing_input(format!("cannot open events file {}: {e}", path.display()))
+    })
+}
+
+fn read_places(path: &Path) -> Result<MethodPlaces, PluginError> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        PluginError::missing_input(format!(
+            "{} was not written (did the run fail?): {e}",
+            path.display()
+        ))
+    })?;
+    serde_json::from_str(&text)
+        .map_err(|e| PluginError::bad_data(format!("{} is not a places list: {e}", path.display())))
+}
+
 fn open_frames(path: &Path) -> Result<FramesFile, PluginError> {
     FramesFile::open(path).map_err(|e| {
         PluginError::missing_input(format!("cannot open frames file {}: {e}", path.display()))
@@ -107,13 +137,6 @@ impl Baseline for SparseEventBaseline {
 
     fn new(params: SparseEventParams) -> Result<Self, PluginError> {
         params.validate().map_err(to_plugin_error)?;
-        if params.multiplier_factor.is_some() {
-            return Err(PluginError::new(
-                ErrorCode::UNSUPPORTED,
-                "multiplier_factor (constant-event-count sparse frames) makes places that are not the host's frames, and plugin-api 1.0 cannot pass a method's own places to the ground truth",
-            )
-            .with_hint("set multiplier_factor: null, or use eventlab_baseline_sparse_event::pipeline::run_event_count as a library"));
-        }
         Ok(Self { params })
     }
 
@@ -131,13 +154,30 @@ impl Baseline for SparseEventBaseline {
         params.seed = Some(params.seed.unwrap_or(ctx.seed));
         let mut reference = open_frames(&ctx.reference.frames_path)?;
         let mut query = open_frames(&ctx.query.frames_path)?;
-        let out = run(&mut reference, &mut query, &params).map_err(to_plugin_error)?;
+        let out = if params.multiplier_factor.is_some() {
+            let mut ref_events = open_events(&ctx.reference.events_path)?;
+            let mut query_events = open_events(&ctx.query.events_path)?;
+            run_event_count(
+                &mut reference,
+                &query,
+                &mut ref_events,
+                &mut query_events,
+                &params,
+            )
+        } else {
+            run(&mut reference, &mut query, &params)
+        }
+        .map_err(to_plugin_error)?;
         write_outputs(&ctx.output_dir, &params, &out)
     }
 
     fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginError> {
         let names = matrix_names(&self.params);
         let headline = names.len() - 1;
+        let places = match self.params.multiplier_factor {
+            Some(_) => Some(read_places(&ctx.output_dir.join(EVENT_COUNT_PLACES))?),
+            None => None,
+        };
         let mut matrices = Vec::with_capacity(names.len());
         for (i, name) in names.into_iter().enumerate() {
             let path = ctx.output_dir.join(matrix_file(&name));
@@ -147,12 +187,12 @@ impl Baseline for SparseEventBaseline {
                     path.display()
                 )));
             }
-            matrices.push(MatrixOutput {
-                path,
-                name,
-                kind: MatrixKind::Distance,
-                primary: i == headline,
-            });
+            let mut m =
+                MatrixOutput::new(path, name, MatrixKind::Distance).with_primary(i == headline);
+            if let Some(p) = &places {
+                m = m.with_places(p.clone());
+            }
+            matrices.push(m);
         }
         Ok(MethodOutput::Matrices { matrices })
     }
@@ -175,9 +215,37 @@ fn write_outputs(
             .map_err(|e| PluginError::io(format!("cannot write {}: {e}", path.display())))?;
         written.push(path);
     }
+    if let Some((reference, query)) = &out.event_count_places {
+        let convert = |ps: &[eventlab_core::Place]| -> Vec<MethodPlace> {
+            ps.iter()
+                .map(|p| MethodPlace {
+                    id: p.id,
+                    t_start: p.t_start,
+                    t_end: p.t_end,
+                    n_events: p.n_events,
+                })
+                .collect()
+        };
+        let places = MethodPlaces {
+            reference: convert(reference),
+            query: convert(query),
+        };
+        let text = serde_json::to_string(&places).map_err(PluginError::other)?;
+        let path = dir.join(EVENT_COUNT_PLACES);
+        atomic::write_bytes(&path, text.as_bytes())
+            .map_err(|e| PluginError::io(format!("cannot write {}: {e}", path.display())))?;
+    }
     let t = &out.timings;
     let record = RunRecord {
         seed: out.seed,
+        variant: if out.event_count_places.is_some() {
+            "event_count"
+        } else {
+            "frames"
+        },
+        events_per_place: params
+            .multiplier_factor
+            .map(|mf| mf as usize * params.num_target_pixels),
         num_target_pixels: params.num_target_pixels,
         pixels: &out.pixels,
         matrices: out.matrices.iter().map(|m| m.name.clone()).collect(),

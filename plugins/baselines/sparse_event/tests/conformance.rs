@@ -81,3 +81,19 @@ fn fixture_sized_plugin_passes_the_whole_suite() {
     );
     assert_all_passed(&results);
 }
+
+#[test]
+fn event_count_variant_passes_the_whole_suite() {
+    // multiplier_factor: the method declares its own places (plugin-api 1.1); the suite
+    // checks them against every matrix's sidecar instead of the frames.
+    let results = eventlab_plugin_testkit::baseline::run_suite_with(
+        BaselineClient::new(eventlab_plugin_api::__private::baseline_module::<
+            FixtureSized,
+        >()),
+        &serde_json::json!({"multiplier_factor": 1}),
+        None,
+    );
+    print(&results);
+    assert!(results.len() >= 6, "{} cases", results.len());
+    assert_all_passed(&results);
+}

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use eventlab_baseline_sparse_event::{SparseEventBaseline, SparseEventParams};
 use eventlab_core::{EventChunk, MatrixKind, MemorySource, ScoreMatrix, SensorSize, TimeUnit};
+use eventlab_events::{write_standard, EventFileMeta};
 use eventlab_frames::{build_frames_file, FrameParams};
 use eventlab_plugin_api::types::{MethodOutput, RunContext, TimeUnitName, TraverseInput};
 use eventlab_plugin_api::{Baseline, ErrorCode};
@@ -149,7 +150,7 @@ fn run_writes_matrices_sidecars_and_the_run_record() {
 }
 
 #[test]
-fn missing_frames_and_unsupported_options_are_clear_errors() {
+fn missing_inputs_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let ctx = context(dir.path(), 1);
     let mut b = SparseEventBaseline::new(params()).unwrap();
@@ -161,10 +162,101 @@ fn missing_frames_and_unsupported_options_are_clear_errors() {
         .unwrap_err()
         .message()
         .contains("subset.npy"));
+    // The event-count variant reads the events files: their absence is named too.
     let mut mf = params();
     mf.multiplier_factor = Some(3);
-    let e = SparseEventBaseline::new(mf).err().unwrap();
-    assert_eq!(e.code, ErrorCode::UNSUPPORTED);
+    let mut b = SparseEventBaseline::new(mf).unwrap();
+    let rates = vec![vec![1.0f32; SENSOR.pixels()]; 3];
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    frames_file(&events(&rates, &mut rng), &dir.path().join("ref_frames.h5"));
+    frames_file(&events(&rates, &mut rng), &dir.path().join("qry_frames.h5"));
+    let e = b.run(&ctx).unwrap_err();
+    assert_eq!(e.code, ErrorCode::MISSING_INPUT);
+    assert!(e.message().contains("ref_events.h5"), "{e}");
+}
+
+fn events_file(ev: &EventChunk, dest: &Path) {
+    let meta = EventFileMeta {
+        time_unit: TimeUnit::Us,
+        sensor: SENSOR,
+        camera: String::new(),
+        source_file: String::new(),
+        source_sha256: String::new(),
+    };
+    let mut src = MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR));
+    write_standard(&mut src, dest, &meta).unwrap();
+}
+
+#[test]
+fn event_count_variant_declares_its_own_places() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let rates: Vec<Vec<f32>> = (0..25)
+        .map(|_| {
+            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
+            (0..SENSOR.pixels())
+                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
+                .collect()
+        })
+        .collect();
+    for name in ["ref", "qry"] {
+        let ev = events(&rates, &mut rng);
+        frames_file(&ev, &dir.path().join(format!("{name}_frames.h5")));
+        events_file(&ev, &dir.path().join(format!("{name}_events.h5")));
+    }
+    let ctx = context(dir.path(), 5);
+    let mut p = params();
+    p.multiplier_factor = Some(3);
+    let mut b = SparseEventBaseline::new(p.clone()).unwrap();
+    b.run(&ctx).unwrap();
+    let MethodOutput::Matrices { matrices } = b.parse_results(&ctx).unwrap() else {
+        panic!("expected matrices");
+    };
+    let raw = ScoreMatrix::read(&matrices[0].path).unwrap();
+    for m in &matrices {
+        let places = m.places.as_ref().expect("every matrix declares the places");
+        let sm = ScoreMatrix::read(&m.path).unwrap();
+        places
+            .check_covers(&sm.ref_place_ids, &sm.query_place_ids)
+            .unwrap();
+        assert_eq!(places.reference.len(), raw.n_ref);
+        assert_eq!(places.query.len(), raw.n_query);
+    }
+    let places = matrices[0].places.clone().unwrap();
+    // Each place holds K = 3 x 20 selected-pixel events, consecutive and within the
+    // frames' span (25 windows of 100 ms).
+    for side in [&places.reference, &places.query] {
+        assert!(side.len() > 10, "{} places", side.len());
+        for (i, w) in side.windows(2).enumerate() {
+            assert_eq!(w[0].id as usize, i);
+            assert!(w[0].t_end <= w[1].t_start, "{w:?}");
+            assert_eq!(w[0].n_events, 60);
+        }
+        assert!(side[0].t_start >= 0 && side[side.len() - 1].t_end <= 25 * WINDOW_US);
+    }
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ctx.output_dir.join("sparse_event_run.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(record["variant"], "event_count");
+    assert_eq!(record["events_per_place"], 60);
+
+    // Same seed, same bits.
+    let ctx2 = context(dir.path(), 5);
+    let ctx2 = RunContext {
+        output_dir: dir.path().join("again"),
+        ..ctx2
+    };
+    std::fs::create_dir_all(&ctx2.output_dir).unwrap();
+    let mut b2 = SparseEventBaseline::new(p).unwrap();
+    b2.run(&ctx2).unwrap();
+    for name in ["subset.npy", "subset_seq.npy", "event_count_places.json"] {
+        assert_eq!(
+            std::fs::read(ctx.output_dir.join(name)).unwrap(),
+            std::fs::read(ctx2.output_dir.join(name)).unwrap(),
+            "{name}"
+        );
+    }
 }
 
 #[test]

@@ -4,7 +4,8 @@
 //! `defaults` (the YAML defaults instantiate), `invalid-params` (an unknown key is refused
 //! with `invalid-params`, not a panic), `lifecycle` (format_data → build_execute → run →
 //! parse_results on fixture frames: matrices under the output folder, sidecars consistent,
-//! place ids within the frames, one primary), `cleanup` (idempotent), `determinism`
+//! place ids within the frames (or within the method's own places when it declares them),
+//! one primary), `cleanup` (idempotent), `determinism`
 //! (the same seed gives bit-identical matrices).
 
 use std::path::{Path, PathBuf};
@@ -140,7 +141,12 @@ fn lifecycle(
                 m.path.display()
             ));
         }
-        if sm.ref_place_ids.iter().any(|id| !ref_ids.contains(id))
+        if let Some(places) = &m.places {
+            // Method-defined places (plugin-api 1.1): the ids name those, not frames.
+            places
+                .check_covers(&sm.ref_place_ids, &sm.query_place_ids)
+                .map_err(|e| format!("matrix {}: {e}", m.path.display()))?;
+        } else if sm.ref_place_ids.iter().any(|id| !ref_ids.contains(id))
             || sm.query_place_ids.iter().any(|id| !query_ids.contains(id))
         {
             return Err(format!(
