@@ -105,11 +105,14 @@ impl ColumnData {
 
     /// `n` values of type `ty`, reusing `recycled`'s allocation when it has that type (its
     /// pages are already mapped, which saves the page faults of a fresh allocation).
+    ///
+    /// The values are unspecified (old contents or zeros): callers overwrite all of them.
+    /// Keeping the old contents spares a memset of the whole buffer on every streamed read.
     pub(crate) fn reuse(ty: StorageType, n: usize, recycled: Option<ColumnData>) -> Self {
         macro_rules! again {
             ($v:expr, $zero:expr) => {{
                 let mut v = $v;
-                v.clear();
+                v.truncate(n);
                 v.resize(n, $zero);
                 v
             }};
@@ -204,6 +207,70 @@ impl Column {
             plan,
             cache: ChunkCache::default(),
         })
+    }
+
+    /// Reads `range` through an HDF5 hyperslab into `recycled`'s allocation when it has the
+    /// stored type (streaming reads then touch no fresh pages), else into a new buffer.
+    pub(crate) fn read_hyperslab_into(
+        &self,
+        path: &Path,
+        range: Range<u64>,
+        recycled: Option<ColumnData>,
+    ) -> Result<ColumnData, EventsError> {
+        if self.storage == StorageType::Bool {
+            return self.read_hyperslab(path, range);
+        }
+        let n = (range.end - range.start) as usize;
+        let mut data = ColumnData::reuse(self.storage, n, recycled);
+        if n == 0 {
+            return Ok(data);
+        }
+        let fail = |e: hdf5::Error| {
+            classify_message(
+                path,
+                &crate::error::flatten(&e),
+                &format!("cannot read {}[{}..{}]", self.name, range.start, range.end),
+            )
+        };
+        let mem_type = match self.storage {
+            StorageType::U8 => hdf5::Datatype::from_type::<u8>(),
+            StorageType::U16 => hdf5::Datatype::from_type::<u16>(),
+            StorageType::U32 => hdf5::Datatype::from_type::<u32>(),
+            StorageType::U64 => hdf5::Datatype::from_type::<u64>(),
+            StorageType::I8 => hdf5::Datatype::from_type::<i8>(),
+            StorageType::I16 => hdf5::Datatype::from_type::<i16>(),
+            StorageType::I32 => hdf5::Datatype::from_type::<i32>(),
+            StorageType::I64 => hdf5::Datatype::from_type::<i64>(),
+            StorageType::F32 => hdf5::Datatype::from_type::<f32>(),
+            StorageType::F64 => hdf5::Datatype::from_type::<f64>(),
+            StorageType::Bool => unreachable!("handled above"),
+        }
+        .map_err(fail)?;
+        let file_space = self
+            .ds
+            .space()
+            .and_then(|s| s.select(range.start as usize..range.end as usize))
+            .map_err(fail)?;
+        let mem_space = hdf5::Dataspace::try_new(n).map_err(fail)?;
+        let buf = data.as_bytes_mut();
+        debug_assert_eq!(buf.len(), n * self.storage.size());
+        hdf5::sync::sync(|| {
+            // SAFETY: `buf` holds exactly `n` elements of the memory type (checked above:
+            // the buffer was sized for `n` values of the stored type, whose size equals the
+            // memory type's), and both dataspaces select `n` elements.
+            hdf5::h5check(unsafe {
+                hdf5_sys::h5d::H5Dread(
+                    self.ds.id(),
+                    mem_type.id(),
+                    mem_space.id(),
+                    file_space.id(),
+                    hdf5_sys::h5p::H5P_DEFAULT,
+                    buf.as_mut_ptr().cast(),
+                )
+            })
+        })
+        .map_err(fail)?;
+        Ok(data)
     }
 
     /// Reads `range` through an HDF5 hyperslab (libhdf5 decompresses, under its lock).

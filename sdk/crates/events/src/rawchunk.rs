@@ -281,7 +281,7 @@ pub(crate) fn read_columns(
             datas.push(ColumnData::reuse(col.storage, n, old));
             fast.push(true);
         } else {
-            datas.push(col.read_hyperslab(path, range.clone())?);
+            datas.push(col.read_hyperslab_into(path, range.clone(), old)?);
             fast.push(false);
         }
     }

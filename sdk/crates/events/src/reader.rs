@@ -524,6 +524,11 @@ impl EventReader {
     }
 
     fn check_order_within(&self, chunk: &EventChunk, base: u64) -> Result<(), EventsError> {
+        // Branch-free over pairs so the compiler vectorises it (this runs on every streamed
+        // chunk); the search for the offending event only on failure.
+        if is_sorted(&chunk.t) {
+            return Ok(());
+        }
         if let Some(i) = chunk.t.windows(2).position(|w| w[1] < w[0]) {
             return Err(self.backwards(base + i as u64 + 1, chunk.t[i + 1], chunk.t[i]));
         }
@@ -544,6 +549,12 @@ impl EventReader {
     }
 }
 
+/// Whether `t` never decreases. Branch-free over pairs so that it vectorises (measured
+/// faster than a zip of two shifted slices and than an early-exit search).
+fn is_sorted(t: &[i64]) -> bool {
+    t.windows(2).fold(true, |ok, w| ok & (w[0] <= w[1]))
+}
+
 /// Fails if any event of `chunk` lies outside `sensor`.
 pub(crate) fn check_sensor(
     path: &Path,
@@ -551,6 +562,13 @@ pub(crate) fn check_sensor(
     sensor: SensorSize,
     base: u64,
 ) -> Result<(), EventsError> {
+    // Vectorised maxima first (this runs on every streamed chunk); the search for the
+    // offending event only on failure.
+    let max_x = chunk.x.iter().copied().max().unwrap_or(0);
+    let max_y = chunk.y.iter().copied().max().unwrap_or(0);
+    if chunk.is_empty() || (max_x < sensor.width && max_y < sensor.height) {
+        return Ok(());
+    }
     let bad = chunk
         .x
         .iter()
@@ -643,11 +661,13 @@ impl EventSource for EventReader {
     }
 
     fn next_chunk(&mut self, out: &mut EventChunk, max: usize) -> Result<bool, EventsError> {
-        out.clear();
         if self.pos >= self.len {
+            out.clear();
             return Ok(false);
         }
         let end = self.pos.saturating_add(max.max(1) as u64).min(self.len);
+        // `out` is recycled as it is (not cleared): its columns are overwritten in place, so
+        // a streamed read writes each buffer once instead of zeroing it first.
         let chunk = self.read_range_unchecked(self.pos..end, Some(std::mem::take(out)))?;
         if let (Some((i, prev)), Some(&first)) = (self.last, chunk.t.first()) {
             if i + 1 == self.pos && first < prev {

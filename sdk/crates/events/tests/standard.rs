@@ -310,3 +310,47 @@ fn huge_max_and_newer_format_versions() {
     let e = EventReader::open(&path).unwrap_err();
     assert!(e.to_string().contains("newer eventlab"), "{e}");
 }
+
+/// Streaming recycles the caller's buffers without clearing them first: whatever the
+/// caller's chunk held before (longer or shorter than the next read, any values), every
+/// read returns exactly the stored events, for plain and compressed files.
+#[test]
+fn streaming_into_recycled_buffers_of_any_size_returns_the_stored_events() {
+    use rand::{Rng, SeedableRng};
+    let dir = tempfile::tempdir().unwrap();
+    let events = random_stream(77, 25_555, SENSOR);
+    let compressions = [
+        Compression::None,
+        Compression::Deflate { level: 4 },
+        Compression::Deflate { level: 1 },
+    ];
+    for (i, compression) in compressions.into_iter().enumerate() {
+        let path = dir.path().join(format!("recycle{i}.h5"));
+        let options = WriteOptions {
+            compression,
+            chunk_events: 1000,
+        };
+        write(&path, &events, &options, 3);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(i as u64);
+        for max_hi in [700usize, 3000, 1 << 20] {
+            let mut r = EventReader::open(&path).unwrap();
+            // A recycled buffer full of values that are no events of this file.
+            let mut buf = EventChunk::default();
+            for k in 0..rng.gen_range(1..5000) {
+                buf.push(-7 - k, u16::MAX, u16::MAX, 9);
+            }
+            let mut all = EventChunk::default();
+            while r.next_chunk(&mut buf, rng.gen_range(1..=max_hi)).unwrap() {
+                all.extend_from(&buf);
+            }
+            assert!(
+                buf.is_empty(),
+                "the end of the stream leaves an empty chunk"
+            );
+            assert!(
+                all == events,
+                "{compression:?}, reads of up to {max_hi}: events differ"
+            );
+        }
+    }
+}

@@ -92,8 +92,7 @@ impl FrameCache {
     }
 
     /// The cached frames for `params` over the event file at `source_path` (any layout
-    /// [`eventlab_events::EventReader`] reads; standard files through
-    /// [`crate::FastEventReader`]) whose content has `source_checksum`, building
+    /// [`eventlab_events::EventReader`] reads) whose content has `source_checksum`, building
     /// them if there is no valid entry. Returns the frames file's path.
     pub fn get_or_build(
         &self,

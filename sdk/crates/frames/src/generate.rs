@@ -22,6 +22,9 @@ use crate::FramesError;
 /// Events requested from a source per chunk.
 pub const DEFAULT_CHUNK_EVENTS: usize = 1 << 20;
 
+/// Events per block of the counting loop (their `u32` cell indices, 16 KiB, stay in L1).
+const COUNT_BLOCK: usize = 4096;
+
 /// The shape and clock of the frames being generated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FrameLayout {
@@ -104,6 +107,8 @@ pub struct FrameBuilder {
     hot: HotPixelSet,
     hot_linear: Vec<usize>,
     acc: Vec<u32>,
+    /// Scratch: the cell index of each event of one counting block.
+    cells: Vec<u32>,
     /// Counted (non-hot, for event counts) events in the open frame; for time windows this
     /// includes hot events until the frame is closed.
     acc_events: u64,
@@ -128,6 +133,15 @@ impl FrameBuilder {
                 layout.channels,
                 params.polarity,
                 params.polarity.channels()
+            )));
+        }
+        if u32::try_from(layout.frame_len()).is_err() {
+            return Err(FramesError::InvalidParams(format!(
+                "a {} sensor with {} channels has {} cells per frame, more than frames \
+                 support (2^32 - 1)",
+                layout.sensor,
+                layout.channels,
+                layout.frame_len()
             )));
         }
         if hot.sensor() != layout.sensor {
@@ -159,6 +173,7 @@ impl FrameBuilder {
             hot_linear: hot.linear_indices(),
             hot,
             acc: vec![0; layout.frame_len()],
+            cells: vec![0; COUNT_BLOCK],
             acc_events: 0,
             mode,
             start: None,
@@ -291,25 +306,40 @@ impl FrameBuilder {
         Ok(())
     }
 
+    /// Counts events `range` of `chunk` (validated: inside the sensor, polarity 0/1).
+    ///
+    /// Two passes per block of [`COUNT_BLOCK`] events: first every event's cell index
+    /// (`(p * height + y) * width + x`, or `y * width + x` summed) in `u32` lanes, a loop
+    /// without branches that the compiler vectorises; then the scatter-add over those
+    /// indices, whose only branch is the (never taken) bounds check. Measured ~25% faster
+    /// than computing the index inside the scatter loop in `usize`.
     fn accumulate(&mut self, chunk: &EventChunk, range: std::ops::Range<usize>) {
-        let w = self.layout.sensor.width as usize;
+        let w = u32::from(self.layout.sensor.width);
+        let h = u32::from(self.layout.sensor.height);
         let (xs, ys, ps) = (
             &chunk.x[range.clone()],
             &chunk.y[range.clone()],
             &chunk.p[range],
         );
+        let split = self.params.polarity == PolarityMode::Split;
         let acc = &mut self.acc[..];
-        match self.params.polarity {
-            PolarityMode::Summed => {
-                for (&x, &y) in xs.iter().zip(ys) {
-                    acc[y as usize * w + x as usize] += 1;
+        let blocks = xs
+            .chunks(COUNT_BLOCK)
+            .zip(ys.chunks(COUNT_BLOCK))
+            .zip(ps.chunks(COUNT_BLOCK));
+        for ((xb, yb), pb) in blocks {
+            let cells = &mut self.cells[..xb.len()];
+            if split {
+                for (((c, &x), &y), &p) in cells.iter_mut().zip(xb).zip(yb).zip(pb) {
+                    *c = (u32::from(p) * h + u32::from(y)) * w + u32::from(x);
+                }
+            } else {
+                for ((c, &x), &y) in cells.iter_mut().zip(xb).zip(yb) {
+                    *c = u32::from(y) * w + u32::from(x);
                 }
             }
-            PolarityMode::Split => {
-                let hw = self.layout.sensor.pixels();
-                for ((&x, &y), &p) in xs.iter().zip(ys).zip(ps) {
-                    acc[p as usize * hw + y as usize * w + x as usize] += 1;
-                }
+            for &c in cells.iter() {
+                acc[c as usize] += 1;
             }
         }
         self.acc_events += xs.len() as u64;

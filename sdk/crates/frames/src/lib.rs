@@ -18,7 +18,6 @@ pub mod cache;
 pub mod count_match;
 pub mod error;
 pub mod export;
-pub mod fast_read;
 pub mod file;
 pub mod generate;
 pub mod hot_pixels;
@@ -30,7 +29,6 @@ pub use bench::{run_frames_benchmark, BenchOptions, BenchReport};
 pub use cache::{CacheEntry, FrameCache};
 pub use count_match::{match_event_counts, CountMatch};
 pub use error::FramesError;
-pub use fast_read::FastEventReader;
 pub use file::{FramesFile, FramesMeta, FramesWriter};
 pub use generate::{
     generate_frames, generate_frames_prefetched, generate_in_memory, FrameBuilder, FrameLayout,

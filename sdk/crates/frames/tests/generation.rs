@@ -174,6 +174,59 @@ fn every_mode_matches_the_reference() {
     );
 }
 
+/// Frames of many thousand events (longer than the builder's internal counting blocks)
+/// on a sensor that is not square, read in large and odd chunks, equal the reference.
+#[test]
+fn large_frames_on_a_wide_sensor_match_the_reference() {
+    let sensor = SensorSize::new(346, 3);
+    let ev = random_stream(9, 60_000, sensor, &[]);
+    let modes = [
+        FrameMode::TimeWindow { window_ms: 600.0 },
+        FrameMode::EventCount {
+            events_per_frame: 13_001,
+        },
+    ];
+    for mode in modes {
+        for polarity in [PolarityMode::Split, PolarityMode::Summed] {
+            let params = FrameParams {
+                polarity,
+                ..FrameParams::time_window(1.0)
+            };
+            let params = FrameParams { mode, ..params };
+            let start = params.start_tick(ev.t[0], TimeUnit::Us);
+            let wt = params.window_ticks(TimeUnit::Us).unwrap();
+            let want = reference_frames(&ev, sensor, &params, start, wt, &[]);
+            assert!(want.places.len() >= 3, "{params:?}");
+            assert!(
+                want.places.iter().any(|p| p.n_events > 3 * 4096),
+                "{params:?} must have frames longer than a counting block"
+            );
+            let layout = FrameLayout {
+                sensor,
+                channels: polarity.channels(),
+                time_unit: TimeUnit::Us,
+            };
+            let mut b = FrameBuilder::new(&params, layout, HotPixelSet::empty(sensor)).unwrap();
+            let mut got = MemoryFrames {
+                sensor,
+                channels: layout.channels,
+                places: vec![],
+                counts: vec![],
+            };
+            for piece in ev.t.chunks(17_001).scan(0, |i, c| {
+                let r = *i..*i + c.len();
+                *i += c.len();
+                Some(r)
+            }) {
+                b.push(&ev.slice(piece), &mut got).unwrap();
+            }
+            b.finish().unwrap();
+            assert_eq!(got.places, want.places, "{params:?}");
+            assert!(got.counts == want.counts, "counts differ for {params:?}");
+        }
+    }
+}
+
 #[test]
 fn prefetched_generation_equals_single_threaded() {
     let ev = random_stream(42, 50_000, SENSOR, &HOT);

@@ -4,8 +4,8 @@
 //! Not a test: it measures, once, on one machine, eventlab's frame generation against its
 //! peers and against the I/O floor, on the same file in the same run:
 //! - **floor**: reading and decompressing the same datasets with the same reader
-//!   ([`crate::FastEventReader`]), without framing — no framing over this reader can beat
-//!   it; the general `EventReader` is timed too, for reference;
+//!   (`eventlab_events::EventReader`, the one every consumer uses), in the same chunk size,
+//!   without framing — no framing over this reader can beat it;
 //! - **eventlab**: frames generated in memory (read on one thread, counted on another);
 //! - **eventlab → file**: the same, plus writing the frames HDF5 (compressed);
 //! - **numpy**: `bench/numpy_frames.py`, the best honest numpy version (h5py reads the
@@ -24,7 +24,6 @@ pub mod memory;
 use eventlab_core::{EventChunk, EventSource, Place, SensorSize};
 use eventlab_events::{Compression, EventReader};
 
-use crate::FastEventReader;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -152,8 +151,8 @@ impl FrameSink for ChecksumSink {
     }
 }
 
-fn open(path: &Path) -> Result<FastEventReader, FramesError> {
-    FastEventReader::open(path)
+fn open(path: &Path) -> Result<EventReader, FramesError> {
+    EventReader::open(path).map_err(FramesError::source)
 }
 
 /// Times `f`, with the peak-RSS counter reset first.
@@ -341,18 +340,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 m.cpu_s,
                 m.rss,
                 None,
-                format!("{} events read + decompressed (FastEventReader)", m.out),
-            ));
-            let m = measure(opts.repeats, || {
-                read_all(EventReader::open(&file).map_err(FramesError::source)?)
-            })?;
-            report.rows.push(row(
-                "EventReader read",
-                Some(m.seconds),
-                m.cpu_s,
-                m.rss,
-                None,
-                format!("{} events, the general reader", m.out),
+                format!("{} events read + decompressed (EventReader)", m.out),
             ));
 
             let hot = HotPixelSet::empty(opts.sensor);
