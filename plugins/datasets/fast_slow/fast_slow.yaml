@@ -31,6 +31,27 @@ mirror: null
 # it, falls back to eventlab's layout detection, and also accepts a parquet event table
 # `c_<b>_<role>_events.parquet` (columns t µs, x, y, p) placed in the raw folder instead,
 # which it converts. The odometry is saved as `c_<b>_<role>_odom.parquet`.
+#
+# The ORIGINAL recordings (Hugging Face gokulbnr/QCR-Fast-Slow-Event-Dataset,
+# main_experiments/Fast_Slow.tar.gz, 12.7 GB; inside it `Fast_Slow/<iteration>/aedats/
+# c_<h|m|l>_<ref|qry>.aedat` per the original scripts) are jAER AEDAT 2.0 files
+# (`#!AER-DAT2.0`, `# AEChip: eu.seebetter.ini.chips.davis.Davis346red`, big-endian int32
+# address + int32 µs timestamp). Place one as `c_<b>_<role>.aedat` in the raw folder (no
+# HDF5/parquet beside it) and prepare() converts it to the standard file (stamped, reused
+# while the source is unchanged):
+#   - decoded with the DAVIS346 layout at 346x260 (a header naming another chip is refused);
+#   - APS frame samples, IMU words and external-input events are skipped;
+#   - pixels are mirrored on both axes from jAER's bottom-left origin to eventlab's
+#     top-left image origin (x = 345 - raw_x, y = 259 - raw_y, as tonic does);
+#   - the 32-bit µs clock is unwrapped; a genuine backwards step is an error naming the
+#     file and byte offset;
+#   - timestamps stay on the CAMERA clock (µs since the camera's timestamp reset), not ROS
+#     time: set `odometry_time_offset` to bring the odometry onto it (the offset between
+#     jAER's clock and the bag's ROS clock was not published; prepare() refuses tracks that
+#     do not overlap the events).
+# The archives' `.aedat.tar.gz` grid-search files are not unpacked here: extract them first.
+# No real AEDAT 2.0 recording is among eventlab's sample files (shared/data/samples): the
+# reader and this path are tested only on files written from the format description.
 events_layout:
   name: fast_slow_hf
   group: /events

@@ -5,7 +5,11 @@
 //!   `<iteration>/dvs/h5/c_<h|m|l>_<qry|ref>.hdf5`. Event-LAB pointed all three brightness
 //!   levels at the same file, so its "low/med/high" comparisons compared a file with itself.
 //! - Events: the HDF5 is read in place through a declared layout (validated; detection as
-//!   fallback); a parquet event table placed instead is converted to the standard file.
+//!   fallback); a parquet event table, or the original archives' jAER AEDAT 2.0 recording
+//!   (`<stem>.aedat`), placed instead is converted to the standard file (stamped, reused).
+//!   AEDAT 2.0 events are decoded as the dataset's DAVIS346 (346x260, eventlab's top-left
+//!   image origin, APS/IMU words skipped) and stay on the camera's µs clock, so
+//!   `odometry_time_offset` must bring the ROS-time odometry onto it.
 //! - Positions: the robot's odometry parquet (`t` ROS seconds, `x`, `y` metres in `map`)
 //!   becomes the standard track in microseconds on the event clock.
 
@@ -17,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use eventlab_core::{SensorSize, TimeUnit};
 use eventlab_events::{EventFileMeta, EventReader, LayoutMapping};
-use eventlab_formats::{Format, OpenOptions};
+use eventlab_formats::{Aedat2Layout, Format, OpenOptions};
 use eventlab_groundtruth::write_track_csv;
 use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{
@@ -58,6 +62,11 @@ impl FastSlow {
         format!("{}_events.parquet", s.stem())
     }
 
+    /// The original archives' recording: `<exp>/<iter>/aedats/<stem>.aedat`.
+    fn events_aedat_name(s: &SequenceParams) -> String {
+        format!("{}.aedat", s.stem())
+    }
+
     fn odometry_name(s: &SequenceParams) -> String {
         format!("{}_odom.parquet", s.stem())
     }
@@ -93,7 +102,8 @@ impl FastSlow {
         SensorSize::new(self.params.sensor[0], self.params.sensor[1])
     }
 
-    /// The events file and its layout (`None`: standard or detected), converting parquet.
+    /// The events file and its layout (`None`: standard or detected), converting a parquet
+    /// table or an AEDAT 2.0 recording; the HDF5 wins, then parquet, then AEDAT.
     fn events(
         &self,
         request: &PrepareRequest,
@@ -117,36 +127,59 @@ impl FastSlow {
         }
         let pq = request.raw_dir.join(Self::events_parquet_name(s));
         if pq.is_file() {
-            let out = request.out_dir.join(EVENTS_FILE);
-            let stamp = convert::stamp_for(&pq)?;
-            if !convert::is_current(&out, &stamp) {
-                let opts = OpenOptions::new()
-                    .format(Format::Parquet)
-                    .sensor(self.sensor())
-                    .time_unit(TimeUnit::Us);
-                let reader = eventlab_formats::open(&pq, &opts)
-                    .map_err(|e| PluginError::bad_data(e.to_string()))?;
-                let meta = EventFileMeta {
-                    time_unit: TimeUnit::Us,
-                    sensor: self.sensor(),
-                    camera: self.params.camera.clone(),
-                    source_file: stamp.source.clone(),
-                    source_sha256: String::new(),
-                };
-                convert::convert(reader, &out, &meta, &stamp)?;
-            }
-            return Ok((out, None));
+            let opts = OpenOptions::new()
+                .format(Format::Parquet)
+                .sensor(self.sensor())
+                .time_unit(TimeUnit::Us);
+            return self.convert_events(request, &pq, &opts);
+        }
+        let aedat = request.raw_dir.join(Self::events_aedat_name(s));
+        if aedat.is_file() {
+            // The dataset's camera is a DAVIS346Red: a header naming it (or no chip) decodes
+            // with the DAVIS layout at 346x260; a header naming another chip is refused.
+            let opts = OpenOptions::new()
+                .format(Format::Aedat2)
+                .aedat2_layout(Aedat2Layout::Davis)
+                .sensor(self.sensor());
+            return self.convert_events(request, &aedat, &opts);
         }
         Err(PluginError::missing_input(format!(
-            "neither {} nor {} exists",
+            "none of {}, {} or {} exists",
             h5.display(),
-            pq.display()
+            pq.display(),
+            aedat.display()
         ))
         .with_hint(format!(
-            "download {} into {}",
+            "download {} into {} (or place the archives' aedats/{} there)",
             self.events_url(s),
-            request.raw_dir.display()
+            request.raw_dir.display(),
+            Self::events_aedat_name(s)
         )))
+    }
+
+    /// Converts a non-HDF5 event file to `<out_dir>/events.h5`, unless an earlier
+    /// conversion of the same source is still current (its stamp matches).
+    fn convert_events(
+        &self,
+        request: &PrepareRequest,
+        source: &Path,
+        opts: &OpenOptions,
+    ) -> Result<(PathBuf, Option<LayoutMapping>), PluginError> {
+        let out = request.out_dir.join(EVENTS_FILE);
+        let stamp = convert::stamp_for(source)?;
+        if !convert::is_current(&out, &stamp) {
+            let reader = eventlab_formats::open(source, opts)
+                .map_err(|e| PluginError::bad_data(e.to_string()))?;
+            let meta = EventFileMeta {
+                time_unit: TimeUnit::Us,
+                sensor: self.sensor(),
+                camera: self.params.camera.clone(),
+                source_file: stamp.source.clone(),
+                source_sha256: String::new(),
+            };
+            convert::convert(reader, &out, &meta, &stamp)?;
+        }
+        Ok((out, None))
     }
 
     fn open(path: &Path, layout: Option<&LayoutMapping>) -> Result<EventReader, PluginError> {
@@ -227,6 +260,13 @@ impl Dataset for FastSlow {
                      archives' naming, not checked"
                         .into(),
                     "the event HDF5 layout was inferred, not observed; it is validated when prepared".into(),
+                    format!(
+                        "instead of the HDF5, the original archives' AEDAT 2.0 recording \
+                         (Fast_Slow/{}/aedats/{} from main_experiments/Fast_Slow.tar.gz) may be placed in the \
+                         raw folder; its events are on the camera clock (set odometry_time_offset)",
+                        s.iteration,
+                        Self::events_aedat_name(s)
+                    ),
                 ],
             })
             .collect();
@@ -295,7 +335,11 @@ impl Dataset for FastSlow {
                  on one clock",
                 odom.display()
             ))
-            .with_hint("set `odometry_time_offset` to the offset between the two clocks"));
+            .with_hint(
+                "set `odometry_time_offset` to the offset between the two clocks (events \
+                 converted from an AEDAT 2.0 recording are on the camera's clock, µs since its \
+                 timestamp reset; the odometry is ROS time)",
+            ));
         }
         std::fs::create_dir_all(&request.out_dir).map_err(|e| {
             PluginError::io(format!("cannot create {}: {e}", request.out_dir.display()))

@@ -180,3 +180,141 @@ fn a_parquet_event_table_is_converted_and_reused() {
         before
     );
 }
+
+/// The original archives' AEDAT 2.0 recording, in the published name `c_<b>_<role>.aedat`,
+/// fetched over loopback like the other stand-ins, then converted.
+#[test]
+fn an_aedat2_recording_is_converted_on_the_camera_clock_and_reused() {
+    let raw = tempfile::tempdir().unwrap();
+    let staged = raw.path().join("staged");
+    std::fs::create_dir_all(&staged).unwrap();
+    let sample = common::davis346_events();
+    let ev = common::on_camera_clock(&sample);
+    common::write_events_aedat2(&staged.join("c_h_ref.aedat"), &ev);
+    // The odometry stays on ROS time (the sample's absolute clock), as in the bag.
+    let (t, x, y) = common::odometry_for(&sample);
+    common::write_odometry(&staged.join("c_h_ref_odom.parquet"), &t, &x, &y);
+    let server = Server::start().unwrap();
+    for name in ["c_h_ref.aedat", "c_h_ref_odom.parquet"] {
+        server.route(
+            &format!("/m/{name}"),
+            std::fs::read(staged.join(name)).unwrap(),
+            Behaviour::Normal,
+        );
+    }
+    let dir = raw.path().join("r_high3");
+    let opts = FetchOptions {
+        retries: 1,
+        progress: Progress::Off,
+        ..FetchOptions::default()
+    };
+    for name in ["c_h_ref.aedat", "c_h_ref_odom.parquet"] {
+        let spec = FileSpec {
+            url: server.url(&format!("/m/{name}")),
+            ..Default::default()
+        };
+        fetch(&spec, &dir.join(name), &opts).unwrap();
+    }
+    let out = raw.path().join("out");
+    let shift = sample.t[0] - common::AEDAT_T0_US;
+
+    // The camera clock is not the odometry's: refused with the hint, not silently misaligned.
+    let mut ds = FastSlow::new(common::params(serde_json::json!({}))).unwrap();
+    let e = ds.prepare(&request(&dir, &out, "r_high3")).unwrap_err();
+    assert!(e.message().contains("not on one clock"), "{e}");
+    assert!(format!("{e:?}").contains("camera"), "{e:?}");
+
+    // With the offset stated, it prepares: every DVS event back, APS/IMU words dropped.
+    let offset =
+        serde_json::json!({"odometry_time_offset": {"value": -(shift as f64), "unit": "us"}});
+    let mut ds = FastSlow::new(common::params(offset)).unwrap();
+    let p = ds.prepare(&request(&dir, &out, "r_high3")).unwrap();
+    assert!(p.layout.is_none(), "the standard layout");
+    assert_eq!(p.events_path, out.join("events.h5"));
+    assert_eq!(p.time_unit, TimeUnitName::Us);
+    let mut reader = EventReader::open(&p.events_path).unwrap();
+    assert_eq!(reader.len(), common::SAMPLE_EVENTS as u64);
+    assert_eq!(
+        reader.t_range(),
+        Some((common::AEDAT_T0_US, *ev.t.last().unwrap()))
+    );
+    let all = reader.read_range(0..reader.len()).unwrap();
+    assert_eq!(
+        (all.t, all.x, all.y, all.p),
+        (
+            ev.t.clone(),
+            sample.x.clone(),
+            sample.y.clone(),
+            sample.p.clone()
+        ),
+        "same pixels and polarities as the sample, times on the camera clock"
+    );
+    let track = eventlab_groundtruth::read_track_csv(&p.track.unwrap().path).unwrap();
+    assert!(
+        (track.t[0] - common::AEDAT_T0_US).abs() <= 1,
+        "{}",
+        track.t[0]
+    );
+
+    // Reused while the source is unchanged; a replaced source converts again.
+    let before = std::fs::metadata(&p.events_path)
+        .unwrap()
+        .modified()
+        .unwrap();
+    ds.prepare(&request(&dir, &out, "r_high3")).unwrap();
+    assert_eq!(
+        std::fs::metadata(&p.events_path)
+            .unwrap()
+            .modified()
+            .unwrap(),
+        before
+    );
+    let half = ev.slice(0..ev.len() / 2);
+    common::write_events_aedat2(&dir.join("c_h_ref.aedat"), &half);
+    ds.prepare(&request(&dir, &out, "r_high3")).unwrap();
+    assert_eq!(
+        EventReader::open(&p.events_path).unwrap().len(),
+        half.len() as u64
+    );
+}
+
+#[test]
+fn a_damaged_or_foreign_aedat2_recording_is_refused_clearly() {
+    let raw = tempfile::tempdir().unwrap();
+    let dir = raw.path().join("q_low2");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ev = common::on_camera_clock(&common::davis346_events().slice(0..1000));
+    let path = dir.join("c_l_qry.aedat");
+    common::write_events_aedat2(&path, &ev);
+    let mut bytes = std::fs::read(&path).unwrap();
+    bytes.truncate(bytes.len() - 2);
+    std::fs::write(&path, &bytes).unwrap();
+    let (t, x, y) = common::odometry_for(&ev);
+    common::write_odometry(&dir.join("c_l_qry_odom.parquet"), &t, &x, &y);
+    let out = raw.path().join("out");
+    let mut ds = FastSlow::new(common::params(serde_json::json!({}))).unwrap();
+    let e = ds.prepare(&request(&dir, &out, "q_low2")).unwrap_err();
+    assert_eq!(e.code, ErrorCode::BAD_DATA, "{e}");
+    let last = bytes.len() as u64 - 6;
+    assert!(
+        e.message().contains("c_l_qry.aedat")
+            && e.message().contains(&format!("byte offset {last}")),
+        "{e}"
+    );
+    assert!(
+        !out.join("events.h5").exists(),
+        "nothing left under the final name"
+    );
+    // A recording of another chip is not decoded as a DAVIS346.
+    std::fs::write(
+        &path,
+        b"#!AER-DAT2.0\r\n# AEChip: ch.unizh.ini.jaer.chip.retina.DVS128\r\n\0\0\0\0\0\0\0\x01",
+    )
+    .unwrap();
+    let e = ds.prepare(&request(&dir, &out, "q_low2")).unwrap_err();
+    assert!(e.message().contains("DVS128"), "{e}");
+    // Nothing at all: the error lists what was looked for.
+    std::fs::remove_file(&path).unwrap();
+    let e = ds.prepare(&request(&dir, &out, "q_low2")).unwrap_err();
+    assert!(e.message().contains("c_l_qry.aedat"), "{e}");
+}

@@ -154,3 +154,45 @@ pub fn write_events_parquet(path: &Path, ev: &EventChunk) {
     }
     writer.close().unwrap();
 }
+
+/// The stand-in's camera clock starts here (µs), as jAER's does shortly after a reset.
+pub const AEDAT_T0_US: i64 = 1_000;
+
+/// The events of `ev` on the camera clock: shifted so the first is at [`AEDAT_T0_US`].
+pub fn on_camera_clock(ev: &EventChunk) -> EventChunk {
+    let mut out = ev.clone();
+    let shift = ev.t[0] - AEDAT_T0_US;
+    for t in &mut out.t {
+        *t -= shift;
+    }
+    out
+}
+
+/// `c_<b>_<role>.aedat` as jAER 1.9.5 writes it for a DAVIS346Red, from the format
+/// description (not from eventlab's reader): `#` header, then big-endian (address, µs)
+/// records with jAER's raw pixel (both axes mirrored), an APS sample word after every
+/// fifth event and an IMU word after every 50th. `ev` must already be on the camera clock.
+pub fn write_events_aedat2(path: &Path, ev: &EventChunk) {
+    let mut bytes = b"#!AER-DAT2.0\r\n# This is a raw AE data file - do not edit\r\n\
+# Data format is int32 address, int32 timestamp (8 bytes total), repeated for each event\r\n\
+# Timestamps tick is 1 us\r\n# AEChip: eu.seebetter.ini.chips.davis.Davis346red\r\n"
+        .to_vec();
+    let mut record = |a: u32, t: i64| {
+        bytes.extend_from_slice(&a.to_be_bytes());
+        bytes.extend_from_slice(&(t as i32).to_be_bytes());
+    };
+    for i in 0..ev.len() {
+        let (rx, ry) = (345 - u32::from(ev.x[i]), 259 - u32::from(ev.y[i]));
+        record(
+            (ry << 22) | (rx << 12) | (u32::from(ev.p[i]) << 11),
+            ev.t[i],
+        );
+        if i % 5 == 4 {
+            record(0x8000_0000 | (ry << 22) | (rx << 12) | 0x155, ev.t[i]);
+        }
+        if i % 50 == 49 {
+            record(0x8000_0C00, ev.t[i]);
+        }
+    }
+    std::fs::write(path, bytes).unwrap();
+}
