@@ -268,6 +268,37 @@ fn the_32_bit_clock_is_unwrapped() {
 }
 
 #[test]
+fn a_31_bit_clock_is_unwrapped_too() {
+    // libcaer-style writers keep 31 bits: 2^31-1 is followed by 0.
+    let dir = tempfile::tempdir().unwrap();
+    let mut file = Jaer::new(Some(DAVIS346));
+    let mut times = Vec::new();
+    for centre in [1i64 << 31, 1 << 32, 3 << 31] {
+        times.extend((0..20).map(|k| centre - 1000 + 100 * k));
+    }
+    times.push((3 << 31) + 60_000_000);
+    for &t in &times {
+        // Stored as the low 31 bits.
+        file.davis(7, 7, 0, t & 0x7FFF_FFFF);
+    }
+    let path = file.write(dir.path(), "wrap31.aedat");
+    let mut r = Aedat2Reader::open(&path, &OpenOptions::new()).unwrap();
+    let got = read_all(&mut r).unwrap();
+    assert_eq!(got.t, times);
+    assert_eq!(r.wraps(), 3);
+    // Far from the wrap point, a drop to near zero is a reset, not a wrap.
+    let mut file = Jaer::new(Some(DAVIS346));
+    file.davis(7, 7, 0, 1_500_000_000);
+    file.davis(7, 7, 0, 10);
+    let path = file.write(dir.path(), "reset.aedat");
+    let (e, msg) = expect_err(&path, &OpenOptions::new());
+    assert!(
+        matches!(e, FormatError::BackwardsTime { t: 10, .. }),
+        "{msg}"
+    );
+}
+
+#[test]
 fn backwards_time_is_refused_or_counted() {
     let dir = tempfile::tempdir().unwrap();
     let mut file = Jaer::new(Some(DAVIS346));

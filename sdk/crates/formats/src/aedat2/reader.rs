@@ -5,15 +5,18 @@
 //! ([`Aedat2Reader::skipped_aps_imu`], [`Aedat2Reader::skipped_special`], and
 //! [`crate::DecodeStats::skipped_records`] for both).
 //!
-//! Time: jAER stores a signed 32-bit µs counter, so a value passes 2^31−1 and continues at
-//! −2^31 (after 35.8 min), and after 71.6 min passes −1 back to 0. Read as an unsigned
-//! counter, the first step is continuous and the second is the only wrap: a drop of more
-//! than 2^31 from the previous DVS event's raw stamp adds 2^32 (counted in
-//! [`Aedat2Reader::wraps`]); a smaller drop is a genuine backwards step (a jAER timestamp
-//! reset, a glitch) and goes through the time-order policy like every other reader's. The
-//! result is µs on the camera's clock since its last timestamp reset — NOT wall-clock or
-//! ROS time. Only DVS events drive the unwrapping: APS/IMU words do not carry the same
-//! guarantees and would otherwise be able to fake a wrap.
+//! Time: the stamp is a 32-bit µs counter, and writers wrap it in one of two ways:
+//! - jAER keeps a Java `int`: it passes 2^31−1, continues at −2^31 (after 35.8 min) and,
+//!   after 71.6 min, passes −1 back to 0. Read as unsigned, the first step is continuous and
+//!   only the second is a wrap: a drop of more than 2^31 from the previous stamp adds 2^32.
+//! - libcaer-style writers keep 31 bits: 2^31−1 is followed by 0. A drop from the last
+//!   2^26 µs (67 s) below 2^31 to the first 2^26 µs adds 2^31.
+//!
+//! Both are counted in [`Aedat2Reader::wraps`]. Any other drop is a genuine backwards step
+//! (a jAER timestamp reset, a glitch) and goes through the time-order policy like every
+//! other reader's. The result is µs on the camera's clock since its last timestamp reset —
+//! NOT wall-clock or ROS time. Only DVS events drive the unwrapping: APS/IMU words do not
+//! carry the same guarantees and could otherwise fake a wrap.
 //!
 //! Pixels: see [`super::address`]; eventlab image coordinates (top-left origin). A raw
 //! pixel outside the sensor is reported as [`FormatError::OutsideSensor`] with its RAW
@@ -31,7 +34,12 @@ use std::path::Path;
 
 const RECORD: usize = 8;
 const BLOCK: usize = RECORD * 8192;
-const WRAP: i64 = 1 << 32;
+/// A 32-bit counter's range (jAER's signed int read as unsigned).
+const WRAP_32: i64 = 1 << 32;
+/// A 31-bit counter's range (libcaer-style writers).
+const WRAP_31: i64 = 1 << 31;
+/// How close to the ends of the 31-bit range two stamps must be to read as its wrap.
+const WRAP_31_WINDOW: i64 = 1 << 26;
 
 /// Streams the DVS events of a jAER AEDAT 2.0 file. `t` is in µs on the camera clock.
 pub struct Aedat2Reader {
@@ -86,14 +94,14 @@ impl Aedat2Reader {
             (None, Some(k)) => k.layout,
             (None, None) => {
                 let what = match &header.chip_class {
-                    Some(c) => format!("AEChip `{c}` (known: {KNOWN_CHIP_NAMES})"),
-                    None => "a header without an `# AEChip:` line (the address layout depends \
-                             on the chip)"
+                    Some(c) => format!("the unknown AEChip `{c}` (known: {KNOWN_CHIP_NAMES})"),
+                    None => "a file whose header names no chip (no `# AEChip:` line; the \
+                             address layout depends on it)"
                         .to_string(),
                 };
                 return Err(ctx.unsupported(format!(
-                    "{what}; pass OpenOptions::aedat2_layout (and OpenOptions::sensor) to say \
-                     how to decode it"
+                    "decoding {what} without OpenOptions::aedat2_layout (and \
+                     OpenOptions::sensor)"
                 )));
             }
         };
@@ -103,8 +111,8 @@ impl Aedat2Reader {
             .or(layout.implied_sensor())
             .ok_or_else(|| {
                 ctx.unsupported(format!(
-                    "a {layout} layout without a sensor size (the header names {}); pass \
-                     OpenOptions::sensor",
+                    "the {layout} layout without OpenOptions::sensor (the header names {}, \
+                     whose size is unknown)",
                     header.chip_class.as_deref().unwrap_or("no chip")
                 ))
             })?;
@@ -238,9 +246,14 @@ impl EventSource for Aedat2Reader {
                 }
             };
             if let Some(prev) = self.last_raw {
-                if raw_t + WRAP / 2 < prev {
-                    self.epoch += WRAP;
-                    self.wraps += 1;
+                if raw_t < prev {
+                    if prev - raw_t > WRAP_32 / 2 {
+                        self.epoch += WRAP_32;
+                        self.wraps += 1;
+                    } else if prev >= WRAP_31 - WRAP_31_WINDOW && raw_t < WRAP_31_WINDOW {
+                        self.epoch += WRAP_31;
+                        self.wraps += 1;
+                    }
                 }
             }
             self.last_raw = Some(raw_t);
