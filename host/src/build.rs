@@ -309,7 +309,12 @@ pub fn build_git(entry: &Entry, layout: &BuildLayout) -> Result<PathBuf, BuildEr
         reason,
     };
     if !checkout.join("Cargo.toml").exists() {
+        #[cfg(feature = "git")]
         crate::build::git::clone_at(url, rev, &checkout).map_err(git_err)?;
+        #[cfg(not(feature = "git"))]
+        return Err(git_err(format!(
+            "this eventlab was built without git support, so it cannot clone {url}; rebuild it with `cargo build --release -p eventlab-host` (default features)"
+        )));
     }
     let argv = vec![
         "cargo".to_string(),
@@ -333,6 +338,7 @@ pub fn build_git(entry: &Entry, layout: &BuildLayout) -> Result<PathBuf, BuildEr
 }
 
 /// Cloning with git2.
+#[cfg(feature = "git")]
 pub mod git {
     use std::path::Path;
 
@@ -375,8 +381,10 @@ pub mod git {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(feature = "git")]
     use std::process::Command;
 
+    #[cfg(feature = "git")]
     fn git(dir: &Path, args: &[&str]) -> String {
         let out = Command::new("git")
             .args(args)
@@ -399,6 +407,7 @@ mod tests {
     /// pinned in the registry, not at the branch head; a missing commit is a clear error
     /// and leaves no checkout behind.
     #[test]
+    #[cfg(feature = "git")]
     fn clones_a_file_repository_at_the_pinned_commit() {
         let dir = tempfile::tempdir().unwrap();
         let repo = dir.path().join("repo");

@@ -194,12 +194,21 @@ fn fetch_file(
             local.display()
         )));
     }
+    #[cfg(not(feature = "download"))]
+    return Err(err("data")(&format!(
+        "{} is not available locally and this eventlab was built without downloads: fetch {} and place it at {}, or rebuild with `cargo build --release -p eventlab-host` (default features)",
+        f.filename,
+        f.url,
+        local.display()
+    )));
+    #[cfg(feature = "download")]
     let spec = eventlab_download::FileSpec {
         url: f.url.clone(),
         size: f.size,
         sha256: f.sha256.clone(),
         md5: f.md5.clone(),
     };
+    #[cfg(feature = "download")]
     eventlab_download::fetch(&spec, local, &eventlab_download::FetchOptions::default())
         .map(|_| ())
         .map_err(|e| {

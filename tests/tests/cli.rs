@@ -277,6 +277,15 @@ fn data_convert_and_info_reproduce_the_sample_counts() {
         let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(info["n_events"].as_u64(), Some(*expected), "{file}: {info}");
         assert_eq!(info["backwards_steps"].as_u64(), Some(0), "{file}");
+        // `data info` on the original recording agrees with the converted file.
+        let mut args = vec!["data", "info", input.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let out = run_eventlab(dir.path(), &args, &[]);
+        assert!(out.status.success(), "{file}: {}", text(&out));
+        let direct: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        for key in ["n_events", "n_on", "t_min", "t_max", "sensor", "time_unit"] {
+            assert_eq!(direct[key], info[key], "{file}: {key}: {direct} vs {info}");
+        }
     }
     // A truncated or garbage input is one clear error, and nothing is left under the output name.
     let garbage = dir.path().join("garbage.aedat4");

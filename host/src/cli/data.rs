@@ -15,14 +15,24 @@ pub struct Args {
 pub enum Action {
     /// Counts, span, rate, sensor, unit and polarity balance of an event file.
     Info {
-        /// An HDF5 event file (standard or a known foreign layout).
+        /// An event file: HDF5 (standard or a known foreign layout) or any format
+        /// `convert` reads.
         file: PathBuf,
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Sensor size when the input does not declare one, e.g. `240x180`.
+        #[arg(long)]
+        sensor: Option<String>,
+        /// ROS bag topic to read (default: the first event topic).
+        #[arg(long)]
+        topic: Option<String>,
+        /// Address layout of an AEDAT 2.0 file whose header names no known chip.
+        #[arg(long, value_enum)]
+        aedat2_layout: Option<eventlab_host::ops::data::Aedat2Layout>,
     },
-    /// Convert any supported recording (txt, zip, bag, aedat4, raw, dat, parquet, HDF5)
-    /// into the standard event file.
+    /// Convert any supported recording (txt, zip, bag, aedat4, jAER aedat 2.0, raw, dat,
+    /// parquet, HDF5) into the standard event file.
     Convert {
         /// Input recording.
         input: PathBuf,
@@ -34,14 +44,40 @@ pub enum Action {
         /// ROS bag topic to read (default: the first event topic).
         #[arg(long)]
         topic: Option<String>,
+        /// Address layout of an AEDAT 2.0 file whose header names no known chip.
+        #[arg(long, value_enum)]
+        aedat2_layout: Option<eventlab_host::ops::data::Aedat2Layout>,
     },
+}
+
+fn parse_sensor(s: Option<String>) -> anyhow::Result<Option<eventlab_core::SensorSize>> {
+    let Some(s) = s else { return Ok(None) };
+    let (w, h) = s
+        .split_once('x')
+        .ok_or_else(|| anyhow::anyhow!("--sensor {s:?} is not WIDTHxHEIGHT"))?;
+    let size = |v: &str| {
+        v.parse::<u16>()
+            .map_err(|e| anyhow::anyhow!("--sensor {s:?}: {v:?} is not a pixel count ({e})"))
+    };
+    Ok(Some(eventlab_core::SensorSize::new(size(w)?, size(h)?)))
 }
 
 /// Runs it.
 pub fn exec(args: Args) -> anyhow::Result<i32> {
     match args.action {
-        Action::Info { file, json } => {
-            let info = eventlab_events::info(&file)?;
+        Action::Info {
+            file,
+            json,
+            sensor,
+            topic,
+            aedat2_layout,
+        } => {
+            let opts = eventlab_host::ops::data::ConvertOptions {
+                sensor: parse_sensor(sensor)?,
+                topic,
+                aedat2_layout,
+            };
+            let info = eventlab_host::ops::data::info(&file, &opts)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&info)?);
             } else {
@@ -53,17 +89,13 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
             output,
             sensor,
             topic,
+            aedat2_layout,
         } => {
-            let sensor = match sensor {
-                None => None,
-                Some(s) => {
-                    let (w, h) = s
-                        .split_once('x')
-                        .ok_or_else(|| anyhow::anyhow!("--sensor {s:?} is not WIDTHxHEIGHT"))?;
-                    Some(eventlab_core::SensorSize::new(w.parse()?, h.parse()?))
-                }
+            let opts = eventlab_host::ops::data::ConvertOptions {
+                sensor: parse_sensor(sensor)?,
+                topic,
+                aedat2_layout,
             };
-            let opts = eventlab_host::ops::data::ConvertOptions { sensor, topic };
             let summary = eventlab_host::ops::data::convert(&input, &output, &opts)?;
             let span = summary
                 .t_range

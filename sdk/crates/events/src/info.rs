@@ -137,6 +137,68 @@ fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, Eve
     })
 }
 
+/// Describes a recording in another format (a bag, AEDAT, RAW, ...) from its event stream:
+/// the same summary as [`info`], with `format` as the layout, no HDF5 compression or
+/// chunking, and the sensor the source declares. Out-of-order timestamps are counted, as
+/// far as the source delivers them.
+pub fn info_from_source<S: EventSource>(
+    path: &Path,
+    file_bytes: u64,
+    format: &str,
+    source: &mut S,
+) -> Result<EventFileInfo, S::Error> {
+    let (mut n_on, mut n) = (0u64, 0u64);
+    let (mut t_min, mut t_max) = (i64::MAX, i64::MIN);
+    let (mut x_max, mut y_max) = (0u16, 0u16);
+    let (mut t_first, mut t_last) = (None, None);
+    let mut backwards = 0u64;
+    let mut chunk = EventChunk::default();
+    while source.next_chunk(&mut chunk, 1 << 20)? {
+        for &t in &chunk.t {
+            if t_last.is_some_and(|p| t < p) {
+                backwards += 1;
+            }
+            t_first.get_or_insert(t);
+            t_last = Some(t);
+            t_min = t_min.min(t);
+            t_max = t_max.max(t);
+        }
+        n_on += chunk.p.iter().map(|&p| u64::from(p)).sum::<u64>();
+        x_max = x_max.max(chunk.x.iter().copied().max().unwrap_or(0));
+        y_max = y_max.max(chunk.y.iter().copied().max().unwrap_or(0));
+        n += chunk.len() as u64;
+    }
+    let info = source.info();
+    let span_s = if n > 0 {
+        info.time_unit.to_seconds(t_max - t_min)
+    } else {
+        0.0
+    };
+    Ok(EventFileInfo {
+        path: path.to_path_buf(),
+        file_bytes,
+        layout: format.to_string(),
+        compression: "n/a".into(),
+        chunk_events: None,
+        n_events: n,
+        time_unit: info.time_unit,
+        t_first,
+        t_last,
+        t_min: (n > 0).then_some(t_min),
+        t_max: (n > 0).then_some(t_max),
+        span_s,
+        rate_ev_per_s: if span_s > 0.0 { n as f64 / span_s } else { 0.0 },
+        sensor: info.sensor,
+        observed_extent: (n > 0)
+            .then(|| SensorSize::new(x_max.saturating_add(1), y_max.saturating_add(1))),
+        n_on,
+        n_off: n - n_on,
+        backwards_steps: backwards,
+        camera: String::new(),
+        source_file: String::new(),
+    })
+}
+
 impl fmt::Display for EventFileInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let or_unknown = |s: &str| {

@@ -31,7 +31,7 @@ pub mod stream;
 pub mod writer;
 
 pub use error::EventsError;
-pub use info::{info, info_with, EventFileInfo};
+pub use info::{info, info_from_source, info_with, EventFileInfo};
 pub use layout::{LayoutMapping, PolarityEncoding};
 pub use meta::{EventFileMeta, FORMAT_VERSION};
 pub use reader::{EventReader, OnUnsorted, ReadOptions};
