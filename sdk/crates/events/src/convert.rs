@@ -217,7 +217,7 @@ pub(crate) fn to_polarity(
     Ok(match data {
         ColumnData::U8(v) | ColumnData::Bool(v) if enc != PolarityEncoding::MinusOnePlusOne => {
             // A vectorised maximum first; the search for the bad value only on failure.
-            if v.iter().copied().max().unwrap_or(0) > 1 {
+            if crate::checks::max_u8(&v) > 1 {
                 let i = v.iter().position(|&b| b > 1).unwrap_or(0);
                 return Err(polarity_error(ctx, i, v[i], enc));
             }

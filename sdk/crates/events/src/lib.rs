@@ -15,6 +15,7 @@
 #![deny(missing_docs)]
 
 mod attrs;
+pub mod checks;
 mod codec;
 mod column;
 mod convert;

@@ -524,9 +524,9 @@ impl EventReader {
     }
 
     fn check_order_within(&self, chunk: &EventChunk, base: u64) -> Result<(), EventsError> {
-        // Branch-free over pairs so the compiler vectorises it (this runs on every streamed
-        // chunk); the search for the offending event only on failure.
-        if is_sorted(&chunk.t) {
+        // A vectorised check first (this runs on every streamed chunk); the search for the
+        // offending event only on failure.
+        if crate::checks::is_sorted(&chunk.t) {
             return Ok(());
         }
         if let Some(i) = chunk.t.windows(2).position(|w| w[1] < w[0]) {
@@ -549,12 +549,6 @@ impl EventReader {
     }
 }
 
-/// Whether `t` never decreases. Branch-free over pairs so that it vectorises (measured
-/// faster than a zip of two shifted slices and than an early-exit search).
-fn is_sorted(t: &[i64]) -> bool {
-    t.windows(2).fold(true, |ok, w| ok & (w[0] <= w[1]))
-}
-
 /// Fails if any event of `chunk` lies outside `sensor`.
 pub(crate) fn check_sensor(
     path: &Path,
@@ -564,8 +558,8 @@ pub(crate) fn check_sensor(
 ) -> Result<(), EventsError> {
     // Vectorised maxima first (this runs on every streamed chunk); the search for the
     // offending event only on failure.
-    let max_x = chunk.x.iter().copied().max().unwrap_or(0);
-    let max_y = chunk.y.iter().copied().max().unwrap_or(0);
+    let max_x = crate::checks::max_u16(&chunk.x);
+    let max_y = crate::checks::max_u16(&chunk.y);
     if chunk.is_empty() || (max_x < sensor.width && max_y < sensor.height) {
         return Ok(());
     }

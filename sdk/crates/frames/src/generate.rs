@@ -15,12 +15,20 @@
 use eventlab_core::{EventChunk, EventSource, MemoryFrames, Place, SensorSize, TimeUnit};
 
 use crate::hot_pixels::HotPixelSet;
+use crate::kernels;
 use crate::params::{FrameMode, FrameParams, PolarityMode};
 use crate::subsample::PlaceSubsampler;
 use crate::FramesError;
+use eventlab_events::checks;
 
-/// Events requested from a source per chunk.
-pub const DEFAULT_CHUNK_EVENTS: usize = 1 << 20;
+/// Events requested from a source per chunk (3.25 MiB of columns).
+///
+/// Small enough that the chunks in flight between the reader thread and the counting
+/// thread stay in the last-level cache: on the 50-million-event benchmark (plain file,
+/// AMD EPYC, 16 MiB L3) reading alone took 0.10-0.11 s CPU with 2^18-event chunks and
+/// 0.15-0.16 s with 2^20, and framing 0.23-0.28 s against 0.35-0.36 s. It is also the
+/// standard writer's HDF5 chunk, so compressed reads decode whole chunks.
+pub const DEFAULT_CHUNK_EVENTS: usize = 1 << 18;
 
 /// Events per block of the counting loop (their `u32` cell indices, 16 KiB, stay in L1).
 const COUNT_BLOCK: usize = 4096;
@@ -251,8 +259,11 @@ impl FrameBuilder {
             )));
         }
         let (w, h) = (self.layout.sensor.width, self.layout.sensor.height);
-        let max_x = chunk.x.iter().copied().max().unwrap_or(0);
-        let max_y = chunk.y.iter().copied().max().unwrap_or(0);
+        let (max_x, max_y, max_p) = (
+            checks::max_u16(&chunk.x),
+            checks::max_u16(&chunk.y),
+            checks::max_u8(&chunk.p),
+        );
         if max_x >= w || max_y >= h {
             let i = chunk
                 .x
@@ -269,7 +280,7 @@ impl FrameBuilder {
                 self.layout.sensor
             )));
         }
-        if chunk.p.iter().copied().max().unwrap_or(0) > 1 {
+        if max_p > 1 {
             let i = chunk.p.iter().position(|&p| p > 1).unwrap_or(0);
             return Err(FramesError::BadEvents(format!(
                 "event {} has polarity {}; polarities are 0 (OFF) or 1 (ON)",
@@ -277,10 +288,9 @@ impl FrameBuilder {
                 chunk.p[i]
             )));
         }
-        // Branch-free over pairs so the compiler vectorises it; the slow search for the
-        // offending event runs only on failure.
+        // The slow search for the offending event runs only on failure.
         let joins_previous = self.last_t.is_none_or(|prev| chunk.t[0] >= prev);
-        let sorted = joins_previous && chunk.t.windows(2).fold(true, |ok, w| ok & (w[0] <= w[1]));
+        let sorted = joins_previous && checks::is_sorted(&chunk.t);
         if !sorted {
             let mut prev = self.last_t.unwrap_or(i64::MIN);
             let i = chunk
@@ -310,9 +320,9 @@ impl FrameBuilder {
     ///
     /// Two passes per block of [`COUNT_BLOCK`] events: first every event's cell index
     /// (`(p * height + y) * width + x`, or `y * width + x` summed) in `u32` lanes, a loop
-    /// without branches that the compiler vectorises; then the scatter-add over those
-    /// indices, whose only branch is the (never taken) bounds check. Measured ~25% faster
-    /// than computing the index inside the scatter loop in `usize`.
+    /// without branches that is vectorised ([`kernels::cell_indices`]); then the scatter-add
+    /// over those indices, whose only branch is the (never taken) bounds check. Measured
+    /// about twice as fast as computing the index inside the scatter loop in `usize`.
     fn accumulate(&mut self, chunk: &EventChunk, range: std::ops::Range<usize>) {
         let w = u32::from(self.layout.sensor.width);
         let h = u32::from(self.layout.sensor.height);
@@ -329,15 +339,7 @@ impl FrameBuilder {
             .zip(ps.chunks(COUNT_BLOCK));
         for ((xb, yb), pb) in blocks {
             let cells = &mut self.cells[..xb.len()];
-            if split {
-                for (((c, &x), &y), &p) in cells.iter_mut().zip(xb).zip(yb).zip(pb) {
-                    *c = (u32::from(p) * h + u32::from(y)) * w + u32::from(x);
-                }
-            } else {
-                for ((c, &x), &y) in cells.iter_mut().zip(xb).zip(yb) {
-                    *c = u32::from(y) * w + u32::from(x);
-                }
-            }
+            kernels::cell_indices(xb, yb, pb, w, h, split, cells);
             for &c in cells.iter() {
                 acc[c as usize] += 1;
             }

@@ -21,6 +21,7 @@ pub mod export;
 pub mod file;
 pub mod generate;
 pub mod hot_pixels;
+mod kernels;
 pub mod params;
 pub mod pipeline;
 pub mod subsample;

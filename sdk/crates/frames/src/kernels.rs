@@ -1,0 +1,96 @@
+//! The per-event loop of frame counting that must be vectorised: the cell index of every
+//! event, compiled twice (baseline x86-64 and AVX2, chosen at run time).
+//!
+//! Why: release builds target baseline x86-64 (SSE2), which has no 32-bit lane multiply,
+//! so the compiler emulates it; on the benchmark machine (AMD EPYC) this loop took 0.026 s
+//! per 50 million events as SSE2 code and 0.006 s as AVX2 code. The loop's source is
+//! written once (an `#[inline(always)]` body); the AVX2 entry point recompiles the same
+//! body with the feature enabled, so both versions compute the same values by
+//! construction. The whole-column checks (maxima, time order) live in
+//! [`eventlab_events::checks`], shared with the event reader.
+
+use eventlab_events::checks::has_avx2;
+
+/// Cell index of every event: `(p * height + y) * width + x` when `split`, else
+/// `y * width + x`. The caller guarantees `x < width`, `y < height`, `p <= 1` and that
+/// `2 * width * height` fits in `u32`, so no product overflows.
+#[inline(always)]
+fn cells_body(
+    x: &[u16],
+    y: &[u16],
+    p: &[u8],
+    width: u32,
+    height: u32,
+    split: bool,
+    out: &mut [u32],
+) {
+    if split {
+        for (((c, &x), &y), &p) in out.iter_mut().zip(x).zip(y).zip(p) {
+            *c = (u32::from(p) * height + u32::from(y)) * width + u32::from(x);
+        }
+    } else {
+        for ((c, &x), &y) in out.iter_mut().zip(x).zip(y) {
+            *c = u32::from(y) * width + u32::from(x);
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn cells_avx2(
+    x: &[u16],
+    y: &[u16],
+    p: &[u8],
+    width: u32,
+    height: u32,
+    split: bool,
+    out: &mut [u32],
+) {
+    cells_body(x, y, p, width, height, split, out)
+}
+
+/// Writes the cell index of each event into `out[..x.len()]` (see [`cells_body`] for the
+/// formula and the caller's guarantees; `y`, `p` and `out` are at least as long as `x`,
+/// `p` is ignored unless `split`).
+pub(crate) fn cell_indices(
+    x: &[u16],
+    y: &[u16],
+    p: &[u8],
+    width: u32,
+    height: u32,
+    split: bool,
+    out: &mut [u32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        return unsafe { cells_avx2(x, y, p, width, height, split, out) };
+    }
+    cells_body(x, y, p, width, height, split, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dispatched_and_baseline_versions_agree_with_the_formula() {
+        let x: Vec<u16> = (0..1000).map(|i| (i * 7 % 346) as u16).collect();
+        let y: Vec<u16> = (0..1000).map(|i| (i * 13 % 260) as u16).collect();
+        let p: Vec<u8> = (0..1000).map(|i| (i % 3 == 0) as u8).collect();
+        for split in [false, true] {
+            let want: Vec<u32> = (0..1000)
+                .map(|i| {
+                    let c = if split { u32::from(p[i]) } else { 0 };
+                    (c * 260 + u32::from(y[i])) * 346 + u32::from(x[i])
+                })
+                .collect();
+            let mut got = vec![0u32; 1000];
+            cells_body(&x, &y, &p, 346, 260, split, &mut got);
+            assert_eq!(got, want);
+            let mut got = vec![0u32; 1000];
+            cell_indices(&x, &y, &p, 346, 260, split, &mut got);
+            assert_eq!(got, want);
+        }
+    }
+}
