@@ -18,8 +18,7 @@ use eventlab_frames::{
 use eventlab_groundtruth::{build_ground_truth_with_report, GtParams, PositionTrack};
 use eventlab_metrics::{evaluate, MetricsParams, MetricsReport};
 use eventlab_plugin_api::types::{
-    Execution, MethodOutput, PrepareRequest, PreparedSequence, RunContext, TimeUnitName,
-    TraverseInput,
+    Execution, MethodOutput, PreparedSequence, RunContext, TimeUnitName, TraverseInput,
 };
 use eventlab_results::{
     FileChecksum, GroundTruthSidecar, Metrics, PluginProvenance, PrPoint, Provenance, RecallAtK,
@@ -27,6 +26,7 @@ use eventlab_results::{
 };
 
 use crate::config::{Accumulator, Config};
+use crate::ops::datasets::OpenedDataset;
 use crate::ops::plugins::Resolver;
 
 /// What to run.
@@ -179,47 +179,6 @@ fn read_track(prepared: &PreparedSequence, seq: &str) -> Result<PositionTrack, R
     }
 }
 
-/// Makes one dataset file available: present and verified, or downloaded (resumable,
-/// checksummed, atomic). Offline, a missing file names its URL and where to put it by hand.
-fn fetch_file(
-    f: &eventlab_plugin_api::types::RemoteFile,
-    local: &Path,
-    offline: bool,
-) -> Result<(), RunError> {
-    if offline && !local.is_file() {
-        return Err(err("data")(&format!(
-            "{} is not available locally and downloads are off (offline): fetch {} and place it at {}",
-            f.filename,
-            f.url,
-            local.display()
-        )));
-    }
-    #[cfg(not(feature = "download"))]
-    return Err(err("data")(&format!(
-        "{} is not available locally and this eventlab was built without downloads: fetch {} and place it at {}, or rebuild with `cargo build --release -p eventlab-host` (default features)",
-        f.filename,
-        f.url,
-        local.display()
-    )));
-    #[cfg(feature = "download")]
-    let spec = eventlab_download::FileSpec {
-        url: f.url.clone(),
-        size: f.size,
-        sha256: f.sha256.clone(),
-        md5: f.md5.clone(),
-    };
-    #[cfg(feature = "download")]
-    eventlab_download::fetch(&spec, local, &eventlab_download::FetchOptions::default())
-        .map(|_| ())
-        .map_err(|e| {
-            err("data")(&format!(
-                "{e} (or fetch {} by hand and place it at {})",
-                f.url,
-                local.display()
-            ))
-        })
-}
-
 /// Runs every window (or event count) of the sweep; returns one outcome per entry.
 pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, RunError> {
     let started = std::time::SystemTime::now();
@@ -236,56 +195,20 @@ pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, Run
         ));
     }
     // 1. Data.
-    let dataset_plugin = resolver
-        .open_dataset(&req.dataset)
-        .map_err(|e| err("data")(&e))?;
+    let t_data = Instant::now();
+    let mut dataset =
+        OpenedDataset::open(resolver, cfg, &req.dataset).map_err(|e| err("data")(&e))?;
     let baseline_plugin = resolver
         .open_baseline(&req.baseline)
         .map_err(|e| err("method")(&e))?;
-    let t_data = Instant::now();
-    let ds_params = params_for(
-        &dataset_plugin.default_params_yaml(),
-        &format!("<defaults of {}>", req.dataset),
-        cfg.datasets.get(&req.dataset),
-    )?;
-    let mut dataset = dataset_plugin
-        .client
-        .instantiate(&ds_params)
-        .map_err(|e| err("data")(&e))?;
-    let description = dataset.describe().map_err(|e| err("data")(&e))?;
-    let data_root = cfg.data_path.join(&req.dataset);
     let mut traverses = Vec::new();
     for seq in [&req.reference, &req.query] {
-        let facts = description
-            .sequences
-            .iter()
-            .find(|s| &s.name == seq)
-            .ok_or_else(|| {
-                err("data")(&format!(
-                    "dataset {} has no sequence {seq:?} (known: {})",
-                    req.dataset,
-                    description
-                        .sequences
-                        .iter()
-                        .map(|s| s.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ))
-            })?;
-        let raw_dir = data_root.join(seq).join("raw");
-        for f in &facts.files {
-            fetch_file(f, &raw_dir.join(&f.filename), cfg.offline)?;
-        }
-        let request = PrepareRequest {
-            sequence: seq.clone(),
-            raw_dir,
-            out_dir: data_root.join(seq),
-            cache_dir: crate::build::cache_root()
-                .join("datasets")
-                .join(&req.dataset),
-            threads: cfg.threads.max(1),
-        };
-        let prepared = dataset.prepare(&request).map_err(|e| err("data")(&e))?;
+        dataset
+            .fetch(seq, cfg.offline)
+            .map_err(|e| err("data")(&e))?;
+        let prepared = dataset
+            .prepare(seq, cfg.threads)
+            .map_err(|e| err("data")(&e))?;
         let sha256 = match &prepared.events_sha256 {
             Some(s) => s.clone(),
             None => checksum(&prepared.events_path)?,
@@ -312,7 +235,7 @@ pub fn run(resolver: &Resolver, req: &RunRequest) -> Result<Vec<RunOutcome>, Run
             index,
             &baseline_plugin,
             &bl_params,
-            &dataset_plugin.meta,
+            &dataset.meta,
             data_s,
             started,
         )?);

@@ -142,10 +142,9 @@ fn event_count_sparse_event_scores_against_its_own_places() {
         .unwrap_or_else(|| panic!("no subset_seq in {rec}"));
     let r1 = seq["recall_at_k"][0]["optimistic"].as_f64().unwrap();
     assert!(r1 > 0.8, "R@1 {r1} against the method's places:\n{t}");
-    let gt: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(run_dir.join("gt_subset_seq.json")).unwrap(),
-    )
-    .unwrap();
+    let gt: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("gt_subset_seq.json")).unwrap())
+            .unwrap();
     assert_eq!(gt["params"]["places"], "places_subset_seq.json", "{gt}");
     let places: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(run_dir.join("places_subset_seq.json")).unwrap(),
@@ -153,7 +152,153 @@ fn event_count_sparse_event_scores_against_its_own_places() {
     .unwrap();
     let reference = places["reference"].as_array().unwrap();
     assert!(reference.len() > 20, "{} reference places", reference.len());
-    assert_eq!(reference[0]["n_events"], 450, "3 x 150 selected-pixel events");
+    assert_eq!(
+        reference[0]["n_events"], 450,
+        "3 x 150 selected-pixel events"
+    );
+}
+
+/// `slider_depth.zip` as the ECD publishes it, from the real sample files.
+fn slider_depth_zip(samples: &Path) -> Vec<u8> {
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let stored =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    for name in ["events.txt", "groundtruth.txt", "calib.txt"] {
+        let bytes = std::fs::read(samples.join("ecd_slider_depth").join(name)).unwrap();
+        zip.start_file(name, stored).unwrap();
+        std::io::Write::write_all(&mut zip, &bytes).unwrap();
+    }
+    zip.finish().unwrap().into_inner()
+}
+
+#[test]
+fn data_list_and_fetch_download_verify_and_prepare_a_sequence() {
+    let root = workspace_root();
+    let samples = samples_dir();
+    let server = eventlab_download::loopback::Server::start().unwrap();
+    let body = slider_depth_zip(&samples);
+    // The first request is cut short: fetch must resume, not start over or keep junk.
+    server.route(
+        "/ecd/slider_depth.zip",
+        body.clone(),
+        eventlab_download::loopback::Behaviour::DropAfter {
+            after: body.len() / 3,
+            times: 1,
+        },
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    let sets = [
+        "--set".to_string(),
+        format!("data_path={}", data.display()),
+        "--set".to_string(),
+        format!("datasets.ecd.mirror={}", server.url("/ecd")),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let envs = [("EVENTLAB_CACHE_DIR", dir.path().join("cache"))];
+    let envs: Vec<(&str, &str)> = envs
+        .iter()
+        .map(|(k, v)| (*k, v.to_str().unwrap()))
+        .collect();
+    let list = |extra: &[&str]| {
+        let mut args = vec!["data", "list", "ecd", "--json"];
+        args.extend_from_slice(&sets);
+        args.extend_from_slice(extra);
+        let out = run_eventlab(&root, &args, &envs);
+        assert!(out.status.success(), "{}", text(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let seq = v["sequences"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["name"] == "slider_depth")
+            .cloned()
+            .unwrap_or_else(|| panic!("no slider_depth in {v}"));
+        seq
+    };
+    assert_eq!(list(&[])["local"], "missing");
+
+    // Unknown names are refused before anything is downloaded; offline names URL and path.
+    let mut args = vec!["data", "fetch", "ecd", "slider_depth", "no_such_seq"];
+    args.extend_from_slice(&sets);
+    let out = run_eventlab(&root, &args, &envs);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(
+        text(&out).contains("no sequence \"no_such_seq\""),
+        "{}",
+        text(&out)
+    );
+    assert!(
+        server.seen().is_empty(),
+        "nothing is fetched for a bad request"
+    );
+    let mut args = vec![
+        "data",
+        "fetch",
+        "ecd",
+        "slider_depth",
+        "--set",
+        "offline=true",
+    ];
+    args.extend_from_slice(&sets);
+    let out = run_eventlab(&root, &args, &envs);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let t = text(&out);
+    assert!(t.contains(&server.url("/ecd/slider_depth.zip")), "{t}");
+    assert!(t.contains("raw/slider_depth.zip"), "{t}");
+
+    let mut args = vec!["data", "fetch", "ecd", "slider_depth", "--prepare"];
+    args.extend_from_slice(&sets);
+    let out = run_eventlab(&root, &args, &envs);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("prepared"), "{}", text(&out));
+    let local = data.join("ecd/slider_depth/raw/slider_depth.zip");
+    assert_eq!(
+        std::fs::read(&local).unwrap(),
+        body,
+        "resumed bytes are exact"
+    );
+    assert!(
+        server.seen().iter().any(|s| s.range.is_some()),
+        "the second request resumes with Range"
+    );
+    let seq = list(&[]);
+    assert_eq!(seq["local"], "present", "{seq}");
+    assert_eq!(
+        seq["files"][0]["local_bytes"].as_u64(),
+        Some(body.len() as u64)
+    );
+
+    // The prepared events are the sample's 50,000.
+    let h5 = find_file(&data.join("ecd/slider_depth"), "events.h5")
+        .unwrap_or_else(|| panic!("no events.h5 under {}", data.display()));
+    let out = run_eventlab(
+        dir.path(),
+        &["data", "info", h5.to_str().unwrap(), "--json"],
+        &[],
+    );
+    let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(info["n_events"], 50_000, "{info}");
+
+    // A second fetch finds the file and asks the server for nothing.
+    let before = server.seen().len();
+    let mut args = vec!["data", "fetch", "ecd", "slider_depth"];
+    args.extend_from_slice(&sets);
+    let out = run_eventlab(&root, &args, &envs);
+    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(server.seen().len(), before);
+}
+
+fn samples_dir() -> std::path::PathBuf {
+    let samples = std::env::var_os("EVENTLAB_SAMPLES")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("../shared/data/samples"));
+    assert!(
+        samples.is_dir(),
+        "sample recordings not found at {} (set EVENTLAB_SAMPLES)",
+        samples.display()
+    );
+    samples
 }
 
 fn find_file(dir: &Path, name: &str) -> Option<std::path::PathBuf> {
@@ -236,14 +381,7 @@ fn new_plugins_build_and_conform_in_a_scratch_copy() {
 /// reproduces the event counts of ../shared/data/samples/SOURCES.md.
 #[test]
 fn data_convert_and_info_reproduce_the_sample_counts() {
-    let samples = std::env::var_os("EVENTLAB_SAMPLES")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join("../shared/data/samples"));
-    assert!(
-        samples.is_dir(),
-        "sample recordings not found at {} (set EVENTLAB_SAMPLES)",
-        samples.display()
-    );
+    let samples = samples_dir();
     let dir = tempfile::tempdir().unwrap();
     let cases: [(&str, &[&str], u64); 5] = [
         (

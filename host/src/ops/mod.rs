@@ -2,4 +2,5 @@
 //! returns typed results; the CLI only parses arguments and prints.
 
 pub mod data;
+pub mod datasets;
 pub mod plugins;
