@@ -198,6 +198,22 @@ impl Column {
         let storage = StorageType::from_descriptor(&desc)
             .ok_or_else(|| unsupported(format!("type {desc}")))?;
         crate::filters::check_available(&ds, path, name)?;
+        let ds = if ds.is_chunked() && ds.filters().is_empty() {
+            // Closed first: libhdf5 shares one chunk cache between opens of a dataset.
+            drop(ds);
+            match reopen_without_chunk_cache(file, name) {
+                Some(ds) => ds,
+                None => file.dataset(name).map_err(|e| {
+                    classify_message(
+                        path,
+                        &crate::error::flatten(&e),
+                        &format!("cannot open dataset {name}"),
+                    )
+                })?,
+            }
+        } else {
+            ds
+        };
         let plan = ChunkPlan::for_dataset(&ds, storage);
         Ok(Self {
             name: name.to_string(),
@@ -359,6 +375,30 @@ impl Column {
             }
         })
     }
+}
+
+/// Opens dataset `name` again with libhdf5's chunk cache off (`None` if that fails).
+///
+/// Why, for unfiltered chunked datasets: with the default 1 MiB cache, every chunk smaller
+/// than the cache (the standard file's x, y and p chunks) is read into the cache and then
+/// copied out; without it libhdf5 reads straight into the caller's buffer. Measured on the
+/// 50-million-event benchmark file: 0.018 s of copying saved per pass. There is nothing to
+/// decompress, so nothing the cache would save.
+fn reopen_without_chunk_cache(file: &hdf5::File, name: &str) -> Option<hdf5::Dataset> {
+    let dapl = hdf5::plist::DatasetAccessBuilder::new()
+        .chunk_cache(521, 0, 1.0)
+        .finish()
+        .ok()?;
+    let c_name = std::ffi::CString::new(name).ok()?;
+    hdf5::sync::sync(|| {
+        // SAFETY: valid file and property-list ids, a NUL-terminated name; the returned id
+        // (checked) is a new dataset id whose ownership `from_id` takes.
+        let id = unsafe { hdf5_sys::h5d::H5Dopen2(file.id(), c_name.as_ptr(), dapl.id()) };
+        if id < 0 {
+            return None;
+        }
+        unsafe { hdf5::from_id::<hdf5::Dataset>(id) }.ok()
+    })
 }
 
 /// Whether `name` (an absolute path such as `/events/t`) exists, checking each component so

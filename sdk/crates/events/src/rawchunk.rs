@@ -334,7 +334,9 @@ pub(crate) fn read_columns(
     let failure: Mutex<Option<EventsError>> = Mutex::new(None);
     let kept: Mutex<Vec<Kept>> = Mutex::new(Vec::new());
     let mut fallback: Vec<usize> = Vec::new();
-    {
+    // Without compressed pieces (plain files) the pool is not entered at all: waking its
+    // threads for nothing cost as much CPU as the read itself on small requests.
+    if !pieces.is_empty() {
         let cols_ro: &[&mut Column] = cols;
         let (failure, kept) = (&failure, &kept);
         rayon::scope(|s| {
