@@ -21,15 +21,41 @@ pub(crate) fn unshuffle(src: &[u8], dst: &mut [u8], elem_size: usize) {
     }
 }
 
-/// [`unshuffle`] for a compile-time element size: writes each element's bytes together
-/// (sequential stores, `N` sequential read streams), which the compiler unrolls.
+/// Values per tile of [`unshuffle_fixed`]: one cache line of each byte plane.
+const UNSHUFFLE_TILE: usize = 64;
+
+/// [`unshuffle`] for a compile-time element size, one tile of [`UNSHUFFLE_TILE`] values at
+/// a time: the tile's bytes are first copied out of each of the `N` planes (one cache line
+/// each), then interleaved from that small buffer with sequential stores.
+///
+/// Why tiles: the planes lie exactly one plane length apart, and with the standard chunk
+/// (2^18 values) that is a multiple of 4 KiB, so reading all `N` planes element by element
+/// maps every stream to the same L1 cache set and each line is evicted before its next
+/// byte is used. Measured on a 50-million-event gzip file: 0.9-1.25 s CPU for the whole
+/// read with the element-wise loop (unshuffle 69% of it), against ~0.5 s tiled.
 fn unshuffle_fixed<const N: usize>(src: &[u8], dst: &mut [u8]) {
     let n = src.len() / N;
     let body = n * N;
     let planes: [&[u8]; N] = std::array::from_fn(|b| &src[b * n..(b + 1) * n]);
-    for (i, out) in dst[..body].chunks_exact_mut(N).enumerate() {
-        for (o, plane) in out.iter_mut().zip(&planes) {
-            *o = plane[i];
+    let tiled = n / UNSHUFFLE_TILE * UNSHUFFLE_TILE;
+    let mut tile = [[0u8; UNSHUFFLE_TILE]; N];
+    for (t, out) in dst[..tiled * N]
+        .chunks_exact_mut(UNSHUFFLE_TILE * N)
+        .enumerate()
+    {
+        let start = t * UNSHUFFLE_TILE;
+        for (row, plane) in tile.iter_mut().zip(&planes) {
+            row.copy_from_slice(&plane[start..start + UNSHUFFLE_TILE]);
+        }
+        for (i, value) in out.chunks_exact_mut(N).enumerate() {
+            // Gathered in a register, stored once (not N one-byte stores).
+            let bytes: [u8; N] = std::array::from_fn(|b| tile[b][i]);
+            value.copy_from_slice(&bytes);
+        }
+    }
+    for (i, value) in dst[tiled * N..body].chunks_exact_mut(N).enumerate() {
+        for (o, plane) in value.iter_mut().zip(&planes) {
+            *o = plane[tiled + i];
         }
     }
     dst[body..].copy_from_slice(&src[body..]);
@@ -199,6 +225,27 @@ mod tests {
             shuffle(&src, &mut s, size);
             unshuffle(&s, &mut back, size);
             assert_eq!(back, src, "element size {size}");
+        }
+    }
+
+    /// Several whole tiles, a partial tile and a tail of bytes that are no whole element,
+    /// against the definition: byte `b` of value `i` lies at `b * n + i`.
+    #[test]
+    fn unshuffle_matches_the_definition_across_tiles() {
+        for size in [2usize, 4, 8] {
+            let n = 3 * UNSHUFFLE_TILE + 5;
+            let len = n * size + size - 1;
+            let src: Vec<u8> = (0..len).map(|i| (i * 31 % 251) as u8).collect();
+            let mut want = vec![0u8; len];
+            for i in 0..n {
+                for b in 0..size {
+                    want[i * size + b] = src[b * n + i];
+                }
+            }
+            want[n * size..].copy_from_slice(&src[n * size..]);
+            let mut got = vec![0u8; len];
+            unshuffle(&src, &mut got, size);
+            assert_eq!(got, want, "element size {size}");
         }
     }
 
