@@ -1,16 +1,31 @@
 //! Argument definitions and dispatch. Help text comes from the doc comments.
 
+#[cfg(feature = "batch")]
 mod batch;
 mod bench;
 mod data;
 mod metrics;
+#[cfg(not(all(feature = "batch", feature = "report", feature = "conformance")))]
+mod missing;
 mod new_plugin;
 mod plugins;
+#[cfg(feature = "report")]
 mod report;
 mod run;
+#[cfg(feature = "conformance")]
 mod test_plugin;
 
+#[cfg(not(feature = "batch"))]
+use missing::batch;
+#[cfg(not(feature = "report"))]
+use missing::report;
+#[cfg(not(feature = "conformance"))]
+use missing::test_plugin;
+
 use clap::{Parser, Subcommand};
+use tracing_subscriber::filter::Targets;
+use tracing_subscriber::layer::SubscriberExt;
+use tracing_subscriber::util::SubscriberInitExt;
 
 /// eventlab: standardized evaluation of event-camera localization methods.
 #[derive(Debug, Parser)]
@@ -61,12 +76,19 @@ pub fn init_logging(verbose: u8, quiet: bool) {
             _ => "debug",
         }
     };
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_target(false)
-        .with_writer(std::io::stderr)
+    // RUST_LOG (`info`, `eventlab_host=debug,warn`, ...) wins; a malformed value falls
+    // back to the -v/-q level.
+    let filter: Targets = std::env::var("RUST_LOG")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| level.parse().unwrap_or_default());
+    let _ = tracing_subscriber::registry()
+        .with(filter)
+        .with(
+            tracing_subscriber::fmt::layer()
+                .with_target(false)
+                .with_writer(std::io::stderr),
+        )
         .try_init();
 }
 

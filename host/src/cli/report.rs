@@ -14,7 +14,6 @@ pub struct Args {
 }
 
 /// Runs it.
-#[cfg(feature = "report")]
 pub fn exec(args: Args) -> anyhow::Result<i32> {
     let out = args.out.unwrap_or_else(|| args.dir.join("report"));
     let summary = eventlab_report::build_report(&args.dir, &out)?;
@@ -29,15 +28,4 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
         eprintln!("warning: {w}");
     }
     Ok(0)
-}
-
-/// Refuses: this build has no report writer.
-#[cfg(not(feature = "report"))]
-pub fn exec(args: Args) -> anyhow::Result<i32> {
-    let out = args.out.unwrap_or_else(|| args.dir.join("report"));
-    anyhow::bail!(
-        "this eventlab was built without the report feature, so it cannot write a report of {} into {}; rebuild it with `cargo build --release -p eventlab-host` (default features)",
-        args.dir.display(),
-        out.display()
-    )
 }
