@@ -367,13 +367,7 @@ fn run_one(
             .join("baselines")
             .join(&req.baseline),
         seed: cfg.seed,
-        threads: if cfg.threads == 0 {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        } else {
-            cfg.threads
-        },
+        threads: crate::ops::datasets::worker_threads(cfg.threads),
         extra: Default::default(),
     };
     for d in [&ctx.work_dir, &ctx.output_dir, &ctx.cache_dir] {

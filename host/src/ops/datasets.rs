@@ -133,7 +133,8 @@ impl OpenedDataset {
         Ok(())
     }
 
-    /// Converts a fetched sequence into the standard files (the plugin's `prepare`).
+    /// Converts a fetched sequence into the standard files (the plugin's `prepare`), with
+    /// `threads` workers (0: one per core, as for the method).
     pub fn prepare(
         &mut self,
         sequence: &str,
@@ -145,7 +146,7 @@ impl OpenedDataset {
             raw_dir: self.raw_dir(sequence),
             out_dir: self.data_root.join(sequence),
             cache_dir: crate::build::cache_root().join("datasets").join(&self.name),
-            threads: threads.max(1),
+            threads: worker_threads(threads),
         };
         self.instance
             .prepare(&request)
@@ -342,4 +343,15 @@ fn download(f: &RemoteFile, local: &Path) -> Result<(), String> {
         f.url,
         local.display()
     ))
+}
+
+/// The configuration's `threads` (0 = every core) as a worker count.
+pub fn worker_threads(threads: usize) -> usize {
+    if threads == 0 {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    } else {
+        threads
+    }
 }
