@@ -57,15 +57,9 @@ pub enum Action {
         /// Print JSON.
         #[arg(long)]
         json: bool,
-        /// Sensor size when the input does not declare one, e.g. `240x180`.
-        #[arg(long)]
-        sensor: Option<String>,
-        /// ROS bag topic to read (default: the first event topic).
-        #[arg(long)]
-        topic: Option<String>,
-        /// Address layout of an AEDAT 2.0 file whose header names no known chip.
-        #[arg(long, value_enum)]
-        aedat2_layout: Option<eventlab_host::ops::data::Aedat2Layout>,
+        /// How to read the input.
+        #[command(flatten)]
+        read: ReadArgs,
     },
     /// Convert any supported recording (txt, zip, bag, aedat4, jAER aedat 2.0, raw, dat,
     /// parquet, HDF5) into the standard event file.
@@ -74,16 +68,34 @@ pub enum Action {
         input: PathBuf,
         /// Output `.h5` (written atomically).
         output: PathBuf,
-        /// Sensor size when the input does not declare one, e.g. `240x180`.
-        #[arg(long)]
-        sensor: Option<String>,
-        /// ROS bag topic to read (default: the first event topic).
-        #[arg(long)]
-        topic: Option<String>,
-        /// Address layout of an AEDAT 2.0 file whose header names no known chip.
-        #[arg(long, value_enum)]
-        aedat2_layout: Option<eventlab_host::ops::data::Aedat2Layout>,
+        /// How to read the input.
+        #[command(flatten)]
+        read: ReadArgs,
     },
+}
+
+/// How to read a recording that does not say everything about itself.
+#[derive(Debug, clap::Args)]
+pub struct ReadArgs {
+    /// Sensor size when the input does not declare one, e.g. `240x180`.
+    #[arg(long)]
+    sensor: Option<String>,
+    /// ROS bag topic to read (default: the first event topic).
+    #[arg(long)]
+    topic: Option<String>,
+    /// Address layout of an AEDAT 2.0 file whose header names no known chip.
+    #[arg(long, value_enum)]
+    aedat2_layout: Option<eventlab_host::ops::data::Aedat2Layout>,
+}
+
+impl ReadArgs {
+    fn options(self) -> anyhow::Result<eventlab_host::ops::data::ConvertOptions> {
+        Ok(eventlab_host::ops::data::ConvertOptions {
+            sensor: parse_sensor(self.sensor)?,
+            topic: self.topic,
+            aedat2_layout: self.aedat2_layout,
+        })
+    }
 }
 
 fn parse_sensor(s: Option<String>) -> anyhow::Result<Option<eventlab_core::SensorSize>> {
@@ -212,18 +224,8 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
                 }
             }
         }
-        Action::Info {
-            file,
-            json,
-            sensor,
-            topic,
-            aedat2_layout,
-        } => {
-            let opts = eventlab_host::ops::data::ConvertOptions {
-                sensor: parse_sensor(sensor)?,
-                topic,
-                aedat2_layout,
-            };
+        Action::Info { file, json, read } => {
+            let opts = read.options()?;
             let info = eventlab_host::ops::data::info(&file, &opts)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&info)?);
@@ -234,15 +236,9 @@ pub fn exec(args: Args) -> anyhow::Result<i32> {
         Action::Convert {
             input,
             output,
-            sensor,
-            topic,
-            aedat2_layout,
+            read,
         } => {
-            let opts = eventlab_host::ops::data::ConvertOptions {
-                sensor: parse_sensor(sensor)?,
-                topic,
-                aedat2_layout,
-            };
+            let opts = read.options()?;
             let summary = eventlab_host::ops::data::convert(&input, &output, &opts)?;
             let span = summary
                 .t_range

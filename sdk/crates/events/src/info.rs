@@ -72,69 +72,114 @@ pub fn info_with(
     summarize(path, &mut reader)
 }
 
+/// Counts over a stream, chunk by chunk: the part of [`EventFileInfo`] that needs every
+/// event.
+#[derive(Debug, Default)]
+struct Tally {
+    n: u64,
+    n_on: u64,
+    t_min: Option<i64>,
+    t_max: Option<i64>,
+    t_first: Option<i64>,
+    t_last: Option<i64>,
+    x_max: u16,
+    y_max: u16,
+    backwards: u64,
+}
+
+impl Tally {
+    fn add(&mut self, chunk: &EventChunk) {
+        for &t in &chunk.t {
+            if self.t_last.is_some_and(|p| t < p) {
+                self.backwards += 1;
+            }
+            self.t_first.get_or_insert(t);
+            self.t_last = Some(t);
+            self.t_min = Some(self.t_min.map_or(t, |m| m.min(t)));
+            self.t_max = Some(self.t_max.map_or(t, |m| m.max(t)));
+        }
+        self.n_on += chunk.p.iter().map(|&p| u64::from(p)).sum::<u64>();
+        self.x_max = self.x_max.max(chunk.x.iter().copied().max().unwrap_or(0));
+        self.y_max = self.y_max.max(chunk.y.iter().copied().max().unwrap_or(0));
+        self.n += chunk.len() as u64;
+    }
+
+    /// The summary, with what the container says about itself.
+    fn finish(self, container: Container) -> EventFileInfo {
+        let span_s = match (self.t_min, self.t_max) {
+            (Some(a), Some(b)) => container.time_unit.to_seconds(b - a),
+            _ => 0.0,
+        };
+        EventFileInfo {
+            path: container.path,
+            file_bytes: container.file_bytes,
+            layout: container.layout,
+            compression: container.compression,
+            chunk_events: container.chunk_events,
+            n_events: self.n,
+            time_unit: container.time_unit,
+            t_first: self.t_first,
+            t_last: self.t_last,
+            t_min: self.t_min,
+            t_max: self.t_max,
+            span_s,
+            rate_ev_per_s: if span_s > 0.0 {
+                self.n as f64 / span_s
+            } else {
+                0.0
+            },
+            sensor: container.sensor,
+            observed_extent: (self.n > 0).then(|| {
+                SensorSize::new(self.x_max.saturating_add(1), self.y_max.saturating_add(1))
+            }),
+            n_on: self.n_on,
+            n_off: self.n - self.n_on,
+            backwards_steps: self.backwards,
+            camera: container.camera,
+            source_file: container.source_file,
+        }
+    }
+}
+
+/// What a file says about itself, beside its events.
+struct Container {
+    path: PathBuf,
+    file_bytes: u64,
+    layout: String,
+    compression: String,
+    chunk_events: Option<u64>,
+    time_unit: TimeUnit,
+    sensor: Option<SensorSize>,
+    camera: String,
+    source_file: String,
+}
+
 fn summarize(path: &Path, reader: &mut EventReader) -> Result<EventFileInfo, EventsError> {
     let file_bytes = std::fs::metadata(path)
         .map_err(|e| EventsError::io(path, e))?
         .len();
-    let (mut n_on, mut n) = (0u64, 0u64);
-    let (mut t_min, mut t_max) = (i64::MAX, i64::MIN);
-    let (mut x_max, mut y_max) = (0u16, 0u16);
-    let mut backwards = 0u64;
-    let mut prev: Option<i64> = None;
+    let mut tally = Tally::default();
     let len = reader.len();
     let step = 1u64 << 21;
     let mut start = 0u64;
     while start < len {
         let end = (start + step).min(len);
         let chunk: EventChunk = reader.read_range_unchecked(start..end, None)?;
-        for &t in &chunk.t {
-            if prev.is_some_and(|p| t < p) {
-                backwards += 1;
-            }
-            prev = Some(t);
-            t_min = t_min.min(t);
-            t_max = t_max.max(t);
-        }
-        n_on += chunk.p.iter().map(|&p| u64::from(p)).sum::<u64>();
-        x_max = x_max.max(chunk.x.iter().copied().max().unwrap_or(0));
-        y_max = y_max.max(chunk.y.iter().copied().max().unwrap_or(0));
-        n += chunk.len() as u64;
+        tally.add(&chunk);
         start = end;
     }
-    let unit = reader.info().time_unit;
-    let (t_first, t_last) = match reader.t_range() {
-        Some((a, b)) => (Some(a), Some(b)),
-        None => (None, None),
-    };
-    let span_s = if n > 0 {
-        unit.to_seconds(t_max - t_min)
-    } else {
-        0.0
-    };
     let meta = reader.meta().clone();
-    Ok(EventFileInfo {
+    Ok(tally.finish(Container {
         path: path.to_path_buf(),
         file_bytes,
         layout: reader.layout_name().to_string(),
         compression: reader.compression().to_string(),
         chunk_events: reader.chunk_events(),
-        n_events: n,
-        time_unit: unit,
-        t_first,
-        t_last,
-        t_min: (n > 0).then_some(t_min),
-        t_max: (n > 0).then_some(t_max),
-        span_s,
-        rate_ev_per_s: if span_s > 0.0 { n as f64 / span_s } else { 0.0 },
+        time_unit: reader.info().time_unit,
         sensor: reader.sensor(),
-        observed_extent: (n > 0)
-            .then(|| SensorSize::new(x_max.saturating_add(1), y_max.saturating_add(1))),
-        n_on,
-        n_off: n - n_on,
-        backwards_steps: backwards,
         camera: meta.camera,
         source_file: meta.source_file,
-    })
+    }))
 }
 
 /// Describes a recording in another format (a bag, AEDAT, RAW, ...) from its event stream:
@@ -147,56 +192,23 @@ pub fn info_from_source<S: EventSource>(
     format: &str,
     source: &mut S,
 ) -> Result<EventFileInfo, S::Error> {
-    let (mut n_on, mut n) = (0u64, 0u64);
-    let (mut t_min, mut t_max) = (i64::MAX, i64::MIN);
-    let (mut x_max, mut y_max) = (0u16, 0u16);
-    let (mut t_first, mut t_last) = (None, None);
-    let mut backwards = 0u64;
+    let mut tally = Tally::default();
     let mut chunk = EventChunk::default();
     while source.next_chunk(&mut chunk, 1 << 20)? {
-        for &t in &chunk.t {
-            if t_last.is_some_and(|p| t < p) {
-                backwards += 1;
-            }
-            t_first.get_or_insert(t);
-            t_last = Some(t);
-            t_min = t_min.min(t);
-            t_max = t_max.max(t);
-        }
-        n_on += chunk.p.iter().map(|&p| u64::from(p)).sum::<u64>();
-        x_max = x_max.max(chunk.x.iter().copied().max().unwrap_or(0));
-        y_max = y_max.max(chunk.y.iter().copied().max().unwrap_or(0));
-        n += chunk.len() as u64;
+        tally.add(&chunk);
     }
     let info = source.info();
-    let span_s = if n > 0 {
-        info.time_unit.to_seconds(t_max - t_min)
-    } else {
-        0.0
-    };
-    Ok(EventFileInfo {
+    Ok(tally.finish(Container {
         path: path.to_path_buf(),
         file_bytes,
         layout: format.to_string(),
         compression: "n/a".into(),
         chunk_events: None,
-        n_events: n,
         time_unit: info.time_unit,
-        t_first,
-        t_last,
-        t_min: (n > 0).then_some(t_min),
-        t_max: (n > 0).then_some(t_max),
-        span_s,
-        rate_ev_per_s: if span_s > 0.0 { n as f64 / span_s } else { 0.0 },
         sensor: info.sensor,
-        observed_extent: (n > 0)
-            .then(|| SensorSize::new(x_max.saturating_add(1), y_max.saturating_add(1))),
-        n_on,
-        n_off: n - n_on,
-        backwards_steps: backwards,
         camera: String::new(),
         source_file: String::new(),
-    })
+    }))
 }
 
 impl fmt::Display for EventFileInfo {
