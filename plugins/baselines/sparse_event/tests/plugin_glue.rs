@@ -39,6 +39,18 @@ fn events(rates: &[Vec<f32>], rng: &mut ChaCha8Rng) -> EventChunk {
     ev
 }
 
+/// Per-pixel event rates of `places` places: 8x8-pixel blocks of random brightness.
+fn block_rates(rng: &mut ChaCha8Rng, places: usize) -> Vec<Vec<f32>> {
+    (0..places)
+        .map(|_| {
+            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
+            (0..SENSOR.pixels())
+                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
+                .collect()
+        })
+        .collect()
+}
+
 fn frames_file(ev: &EventChunk, dest: &Path) {
     build_frames_file(
         &mut || Ok(MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR))),
@@ -86,14 +98,7 @@ fn params() -> SparseEventParams {
 fn run_writes_matrices_sidecars_and_the_run_record() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let rates: Vec<Vec<f32>> = (0..25)
-        .map(|_| {
-            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
-            (0..SENSOR.pixels())
-                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
-                .collect()
-        })
-        .collect();
+    let rates = block_rates(&mut rng, 25);
     frames_file(&events(&rates, &mut rng), &dir.path().join("ref_frames.h5"));
     frames_file(&events(&rates, &mut rng), &dir.path().join("qry_frames.h5"));
 
@@ -191,14 +196,7 @@ fn events_file(ev: &EventChunk, dest: &Path) {
 fn event_count_variant_declares_its_own_places() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let rates: Vec<Vec<f32>> = (0..25)
-        .map(|_| {
-            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
-            (0..SENSOR.pixels())
-                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
-                .collect()
-        })
-        .collect();
+    let rates = block_rates(&mut rng, 25);
     for name in ["ref", "qry"] {
         let ev = events(&rates, &mut rng);
         frames_file(&ev, &dir.path().join(format!("{name}_frames.h5")));
