@@ -14,12 +14,12 @@
 
 use eventlab_core::{EventChunk, EventSource, MemoryFrames, Place, SensorSize, TimeUnit};
 
+use crate::check::ChunkChecker;
 use crate::hot_pixels::HotPixelSet;
 use crate::kernels;
 use crate::params::{FrameMode, FrameParams, PolarityMode};
 use crate::subsample::PlaceSubsampler;
 use crate::FramesError;
-use eventlab_events::checks;
 
 /// Events requested from a source per chunk (3.25 MiB of columns).
 ///
@@ -114,6 +114,8 @@ pub struct FrameBuilder {
     params: FrameParams,
     hot: HotPixelSet,
     hot_linear: Vec<usize>,
+    /// Checks each chunk pushed through [`Self::push`].
+    checker: ChunkChecker,
     acc: Vec<u32>,
     /// Scratch: the cell index of each event of one counting block.
     cells: Vec<u32>,
@@ -179,6 +181,7 @@ impl FrameBuilder {
             layout,
             params: params.clone(),
             hot_linear: hot.linear_indices(),
+            checker: ChunkChecker::new(layout.sensor),
             hot,
             acc: vec![0; layout.frame_len()],
             cells: vec![0; COUNT_BLOCK],
@@ -202,10 +205,20 @@ impl FrameBuilder {
         chunk: &EventChunk,
         sink: &mut dyn FrameSink,
     ) -> Result<(), FramesError> {
+        self.checker.check(chunk)?;
+        self.push_checked(chunk, sink)
+    }
+
+    /// [`Self::push`] for a chunk that a [`ChunkChecker`] of this stream has accepted (the
+    /// prefetching reader thread checks chunks while this thread counts the previous one).
+    fn push_checked(
+        &mut self,
+        chunk: &EventChunk,
+        sink: &mut dyn FrameSink,
+    ) -> Result<(), FramesError> {
         if chunk.is_empty() {
             return Ok(());
         }
-        self.validate(chunk)?;
         self.stats.events_read += chunk.len() as u64;
         self.last_t = chunk.t.last().copied();
         let start = match self.start {
@@ -249,71 +262,6 @@ impl FrameBuilder {
             }
         }
         Ok(stats)
-    }
-
-    fn validate(&self, chunk: &EventChunk) -> Result<(), FramesError> {
-        let base = self.stats.events_read;
-        if !chunk.is_consistent() {
-            return Err(FramesError::BadEvents(format!(
-                "chunk starting at event {base} has columns of different lengths"
-            )));
-        }
-        let (w, h) = (self.layout.sensor.width, self.layout.sensor.height);
-        let (max_x, max_y, max_p) = (
-            checks::max_u16(&chunk.x),
-            checks::max_u16(&chunk.y),
-            checks::max_u8(&chunk.p),
-        );
-        if max_x >= w || max_y >= h {
-            let i = chunk
-                .x
-                .iter()
-                .zip(&chunk.y)
-                .position(|(&x, &y)| x >= w || y >= h)
-                .unwrap_or(0);
-            return Err(FramesError::BadEvents(format!(
-                "event {} (t = {}) at ({}, {}) lies outside the {} sensor",
-                base + i as u64,
-                chunk.t[i],
-                chunk.x[i],
-                chunk.y[i],
-                self.layout.sensor
-            )));
-        }
-        if max_p > 1 {
-            let i = chunk.p.iter().position(|&p| p > 1).unwrap_or(0);
-            return Err(FramesError::BadEvents(format!(
-                "event {} has polarity {}; polarities are 0 (OFF) or 1 (ON)",
-                base + i as u64,
-                chunk.p[i]
-            )));
-        }
-        // The slow search for the offending event runs only on failure.
-        let joins_previous = self.last_t.is_none_or(|prev| chunk.t[0] >= prev);
-        let sorted = joins_previous && checks::is_sorted(&chunk.t);
-        if !sorted {
-            let mut prev = self.last_t.unwrap_or(i64::MIN);
-            let i = chunk
-                .t
-                .iter()
-                .position(|&t| {
-                    let bad = t < prev;
-                    prev = t;
-                    bad
-                })
-                .unwrap_or(0);
-            return Err(FramesError::BadEvents(format!(
-                "timestamps go backwards at event {} (t = {} after {})",
-                base + i as u64,
-                chunk.t[i],
-                if i > 0 {
-                    chunk.t[i - 1]
-                } else {
-                    self.last_t.unwrap_or(0)
-                }
-            )));
-        }
-        Ok(())
     }
 
     /// Counts events `range` of `chunk` (validated: inside the sensor, polarity 0/1).
@@ -572,6 +520,11 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
         let _ = empty_tx.send(EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS));
     }
     std::thread::scope(|scope| {
+        // Chunks are checked on the reader thread, where they were just read (and still
+        // are in that core's caches): the counting thread then touches only what it
+        // counts (x, y, p, and t at frame boundaries). Measured on the 50M-event plain
+        // benchmark: pulling every column to the counting core cost it ~40% more time.
+        let mut checker = ChunkChecker::new(layout.sensor);
         let reader = scope.spawn(move || -> Result<(), FramesError> {
             while let Ok(mut chunk) = empty_rx.recv() {
                 if !source
@@ -580,6 +533,7 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
                 {
                     return Ok(());
                 }
+                checker.check(&chunk)?;
                 if full_tx.send(chunk).is_err() {
                     return Ok(()); // the consumer stopped (it failed); its error wins
                 }
@@ -588,7 +542,7 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
         });
         let mut result = Ok(());
         for chunk in full_rx.iter() {
-            if let Err(e) = builder.push(&chunk, sink) {
+            if let Err(e) = builder.push_checked(&chunk, sink) {
                 result = Err(e);
                 break;
             }

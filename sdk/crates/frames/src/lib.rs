@@ -15,6 +15,7 @@
 
 pub mod bench;
 pub mod cache;
+mod check;
 pub mod count_match;
 pub mod error;
 pub mod export;

@@ -320,3 +320,45 @@ fn bad_streams_are_rejected_with_the_event_index() {
     let e = generate_in_memory(&mut src, &p, HotPixelSet::empty(sensor)).unwrap_err();
     assert!(e.to_string().contains("after the last event"), "{e}");
 }
+
+/// The prefetching path checks chunks on its reader thread: bad events anywhere in a long
+/// stream (first event of a later chunk, deep inside one) give the same error, naming the
+/// same stream index, as the single-threaded path.
+#[test]
+fn prefetched_generation_rejects_bad_events_like_the_single_threaded_path() {
+    let sensor = SensorSize::new(16, 8);
+    let n = 2 * eventlab_frames::generate::DEFAULT_CHUNK_EVENTS + 1000;
+    let good = random_stream(5, n, sensor, &[]);
+    let at_chunk_start = eventlab_frames::generate::DEFAULT_CHUNK_EVENTS;
+    type Spoil = fn(&mut EventChunk, usize);
+    let cases: [(usize, Spoil, &str); 3] = [
+        (
+            at_chunk_start,
+            |e, i| e.t[i] = e.t[i - 1] - 1,
+            "backwards at event",
+        ),
+        (n - 7, |e, i| e.p[i] = 2, "has polarity 2"),
+        (12_345, |e, i| e.y[i] = 8, "outside the 16x8 sensor"),
+    ];
+    for (index, spoil, what) in cases {
+        let mut ev = good.clone();
+        spoil(&mut ev, index);
+        let params = FrameParams::event_count(5000);
+        let mut a = MemorySource::new(ev.clone(), TimeUnit::Us, Some(sensor));
+        let single = generate_in_memory(&mut a, &params, HotPixelSet::empty(sensor)).unwrap_err();
+        let mut b = MemorySource::new(ev, TimeUnit::Us, Some(sensor));
+        let mut sink = MemoryFrames {
+            sensor,
+            channels: 2,
+            places: vec![],
+            counts: vec![],
+        };
+        let prefetched =
+            generate_frames_prefetched(&mut b, &params, HotPixelSet::empty(sensor), &mut sink)
+                .unwrap_err();
+        let msg = prefetched.to_string();
+        assert_eq!(msg, single.to_string());
+        assert!(msg.contains(what), "{msg}");
+        assert!(msg.contains(&format!("event {index}")), "{msg}");
+    }
+}
