@@ -74,6 +74,14 @@ fn pixi_tasks_name_real_subcommands() {
     let help = eventlab_tests::text(&help);
     for (name, task) in tasks {
         let cmd = task.as_str().unwrap_or_default();
+        if let Some(script) = cmd.strip_prefix("bash ") {
+            // A task may run one of the project's scripts (the demo): it must exist.
+            assert!(
+                root.join(script.trim()).is_file(),
+                "pixi task {name} runs {script}, which is not in the repository"
+            );
+            continue;
+        }
         let after = cmd
             .split(" -- ")
             .nth(1)
