@@ -104,6 +104,9 @@ pub struct EventReader {
     last: Option<(u64, i64)>,
     backwards_steps: Option<u64>,
     sorted_in_memory: bool,
+    /// Whether streamed chunks are checked (sensor bounds, time order); see
+    /// [`EventReader::set_stream_checks`].
+    stream_checks: bool,
     seek: SeekIndex,
     backing: Backing,
 }
@@ -202,6 +205,7 @@ impl EventReader {
             last: None,
             backwards_steps: None,
             sorted_in_memory: false,
+            stream_checks: true,
             seek: SeekIndex {
                 block,
                 firsts: vec![None; n_blocks],
@@ -336,6 +340,18 @@ impl EventReader {
         self.sensor
     }
 
+    /// Turns the per-chunk checks of streaming ([`EventSource::next_chunk`]) on or off: events
+    /// inside the sensor and time order within and across chunks. On by default.
+    ///
+    /// Only for consumers that check every chunk themselves: eventlab-frames' frame
+    /// builder does, so the frames cache streams with these checks off and each event is
+    /// checked once instead of twice (measured: ~0.03 s per 50 million events on the
+    /// reading thread). Conversions of foreign column types, and the 0/1 check of byte
+    /// polarity columns, still run; random access ([`Self::read_range`]) is always checked.
+    pub fn set_stream_checks(&mut self, on: bool) {
+        self.stream_checks = on;
+    }
+
     /// Index of the next event `next_chunk` hands out.
     pub fn position(&self) -> u64 {
         self.pos
@@ -446,6 +462,16 @@ impl EventReader {
         range: Range<u64>,
         recycle: Option<EventChunk>,
     ) -> Result<EventChunk, EventsError> {
+        self.read_range_checked_if(range, recycle, true)
+    }
+
+    /// [`Self::read_range_unchecked`], with the sensor check only when `checked`.
+    fn read_range_checked_if(
+        &mut self,
+        range: Range<u64>,
+        recycle: Option<EventChunk>,
+        checked: bool,
+    ) -> Result<EventChunk, EventsError> {
         self.check_range(&range)?;
         let chunk = match &mut self.backing {
             Backing::Memory(all) => return Ok(all.slice(range.start as usize..range.end as usize)),
@@ -518,7 +544,9 @@ impl EventReader {
             }
         };
         if let Some(sensor) = self.sensor {
-            check_sensor(&self.path, &chunk, sensor, range.start)?;
+            if checked {
+                check_sensor(&self.path, &chunk, sensor, range.start)?;
+            }
         }
         Ok(chunk)
     }
@@ -662,13 +690,17 @@ impl EventSource for EventReader {
         let end = self.pos.saturating_add(max.max(1) as u64).min(self.len);
         // `out` is recycled as it is (not cleared): its columns are overwritten in place, so
         // a streamed read writes each buffer once instead of zeroing it first.
-        let chunk = self.read_range_unchecked(self.pos..end, Some(std::mem::take(out)))?;
-        if let (Some((i, prev)), Some(&first)) = (self.last, chunk.t.first()) {
-            if i + 1 == self.pos && first < prev {
-                return Err(self.backwards(self.pos, first, prev));
+        let checked = self.stream_checks;
+        let chunk =
+            self.read_range_checked_if(self.pos..end, Some(std::mem::take(out)), checked)?;
+        if checked {
+            if let (Some((i, prev)), Some(&first)) = (self.last, chunk.t.first()) {
+                if i + 1 == self.pos && first < prev {
+                    return Err(self.backwards(self.pos, first, prev));
+                }
             }
+            self.check_order_within(&chunk, self.pos)?;
         }
-        self.check_order_within(&chunk, self.pos)?;
         self.last = chunk.t.last().map(|&t| (end - 1, t));
         self.pos = end;
         *out = chunk;

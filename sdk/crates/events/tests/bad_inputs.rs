@@ -223,6 +223,57 @@ fn backwards_time_in_a_standard_file_fails_while_streaming() {
     ));
 }
 
+/// With streaming checks off (for consumers that check themselves, like the frame
+/// builder) the same bad events are handed out as stored; random access still refuses them.
+#[test]
+fn stream_checks_can_be_left_to_the_consumer() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut ev = random_stream(4, 3000, SENSOR);
+    ev.t[2222] = ev.t[2221] - 1;
+    ev.x[1234] = 400;
+    let path = generic_file(dir.path(), "std.h5", &ev, Some("ns"), true);
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let g = f.group("events").unwrap();
+        g.new_attr::<i64>()
+            .shape(())
+            .create("eventlab_format")
+            .unwrap()
+            .write_scalar(&1i64)
+            .unwrap();
+    }
+    let mut r = EventReader::open(&path).unwrap();
+    assert_eq!(r.layout_name(), "standard");
+    assert!(matches!(
+        drain_result(&mut r, 1000),
+        Err(EventsError::OutOfSensor { index: 1234, .. })
+    ));
+    r.set_stream_checks(false);
+    for step in [1000, 2222, 5000] {
+        r.seek_index(0).unwrap();
+        assert_eq!(drain_result(&mut r, step).unwrap(), ev, "step {step}");
+    }
+    assert!(matches!(
+        r.read_range(1000..2000).unwrap_err(),
+        EventsError::OutOfSensor { index: 1234, .. }
+    ));
+    r.set_stream_checks(true);
+    r.seek_index(2000).unwrap();
+    assert!(matches!(
+        drain_result(&mut r, 1000),
+        Err(EventsError::TimeBackwards { index: 2222, .. })
+    ));
+}
+
+fn drain_result(r: &mut EventReader, step: usize) -> Result<EventChunk, EventsError> {
+    let mut all = EventChunk::default();
+    let mut buf = EventChunk::default();
+    while r.next_chunk(&mut buf, step)? {
+        all.extend_from(&buf);
+    }
+    Ok(all)
+}
+
 #[test]
 fn coordinates_outside_the_sensor_are_refused() {
     let dir = tempfile::tempdir().unwrap();

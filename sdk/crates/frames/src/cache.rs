@@ -100,8 +100,14 @@ impl FrameCache {
         source_checksum: &str,
         params: &FrameParams,
     ) -> Result<PathBuf, FramesError> {
-        let mut open =
-            || eventlab_events::EventReader::open(source_path).map_err(FramesError::source);
+        // The frame builder checks every chunk it counts (and hot-pixel counting checks
+        // coordinates), so the reader's own streaming checks would only repeat them.
+        let mut open = || {
+            let mut reader =
+                eventlab_events::EventReader::open(source_path).map_err(FramesError::source)?;
+            reader.set_stream_checks(false);
+            Ok(reader)
+        };
         Ok(self
             .get_or_build_with(source_checksum, params, &mut open)?
             .path)

@@ -5,8 +5,13 @@
 //! peers and against the I/O floor, on the same file in the same run:
 //! - **floor**: reading and decompressing the same datasets with the same reader
 //!   (`eventlab_events::EventReader`, the one every consumer uses), in the same chunk size,
-//!   without framing — no framing over this reader can beat it;
-//! - **eventlab**: frames generated in memory (read on one thread, counted on another);
+//!   with its streaming checks off, without framing — no framing over this reader can
+//!   beat it;
+//! - **read + checks**: the same read with the reader's checks on (sensor bounds, time
+//!   order), what any consumer that needs checked events pays;
+//! - **eventlab**: frames generated in memory (read and checked on one thread, counted on
+//!   another), reading as the frames cache does (the reader's checks off, the builder's
+//!   own checks on, so each event is checked once);
 //! - **eventlab → file**: the same, plus writing the frames HDF5 (compressed);
 //! - **numpy**: `bench/numpy_frames.py`, the best honest numpy version (h5py reads the
 //!   columns, one `np.bincount` per group of frames), checked to produce the same frames
@@ -151,8 +156,12 @@ impl FrameSink for ChecksumSink {
     }
 }
 
+/// The reader as the frames cache opens it: the frame builder checks every chunk, so the
+/// reader's own streaming checks are off (see `EventReader::set_stream_checks`).
 fn open(path: &Path) -> Result<EventReader, FramesError> {
-    EventReader::open(path).map_err(FramesError::source)
+    let mut reader = EventReader::open(path).map_err(FramesError::source)?;
+    reader.set_stream_checks(false);
+    Ok(reader)
 }
 
 /// Times `f`, with the peak-RSS counter reset first.
@@ -341,6 +350,17 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 m.rss,
                 None,
                 format!("{} events read + decompressed (EventReader)", m.out),
+            ));
+            let m = measure(opts.repeats, || {
+                read_all(EventReader::open(&file).map_err(FramesError::source)?)
+            })?;
+            report.rows.push(row(
+                "read + checks",
+                Some(m.seconds),
+                m.cpu_s,
+                m.rss,
+                None,
+                format!("{} events, reader checks on", m.out),
             ));
 
             let hot = HotPixelSet::empty(opts.sensor);
