@@ -14,7 +14,7 @@
 
 use eventlab_core::{EventChunk, EventSource, MemoryFrames, Place, SensorSize, TimeUnit};
 
-use crate::check::ChunkChecker;
+use crate::check::{self, ChunkChecker};
 use crate::hot_pixels::HotPixelSet;
 use crate::kernels;
 use crate::params::{FrameMode, FrameParams, PolarityMode};
@@ -520,10 +520,8 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
         let _ = empty_tx.send(EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS));
     }
     std::thread::scope(|scope| {
-        // Chunks are checked on the reader thread, where they were just read (and still
-        // are in that core's caches): the counting thread then touches only what it
-        // counts (x, y, p, and t at frame boundaries). Measured on the 50M-event plain
-        // benchmark: pulling every column to the counting core cost it ~40% more time.
+        // Time order is checked on the reader thread, on the `t` it just read; values on
+        // this thread, on the x, y, p it reads to count (see `crate::check`).
         let mut checker = ChunkChecker::new(layout.sensor);
         let reader = scope.spawn(move || -> Result<(), FramesError> {
             while let Ok(mut chunk) = empty_rx.recv() {
@@ -533,7 +531,7 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
                 {
                     return Ok(());
                 }
-                checker.check(&chunk)?;
+                checker.check_order(&chunk)?;
                 if full_tx.send(chunk).is_err() {
                     return Ok(()); // the consumer stopped (it failed); its error wins
                 }
@@ -542,7 +540,8 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
         });
         let mut result = Ok(());
         for chunk in full_rx.iter() {
-            if let Err(e) = builder.push_checked(&chunk, sink) {
+            let checked = check::check_values(&chunk, layout.sensor, builder.stats.events_read);
+            if let Err(e) = checked.and_then(|()| builder.push_checked(&chunk, sink)) {
                 result = Err(e);
                 break;
             }
