@@ -6,18 +6,9 @@ use eventlab_core::{EventChunk, EventSource};
 use eventlab_dataset_ecd::EcdDataset;
 use eventlab_download::loopback::{Behaviour, Server};
 use eventlab_download::{fetch, FetchOptions, FileSpec, Progress};
-use eventlab_plugin_api::types::{PrepareRequest, TimeUnitName};
+use eventlab_plugin_api::types::TimeUnitName;
 use eventlab_plugin_api::{Dataset, ErrorCode};
-
-fn request(raw_dir: &std::path::Path, out: &std::path::Path, seq: &str) -> PrepareRequest {
-    PrepareRequest {
-        sequence: seq.into(),
-        raw_dir: raw_dir.to_path_buf(),
-        out_dir: out.to_path_buf(),
-        cache_dir: out.join("cache"),
-        threads: 1,
-    }
-}
+use eventlab_plugin_testkit::dataset::prepare_request as request;
 
 /// (count, first t, last t, ON count) of a standard event file.
 fn summary(path: &std::path::Path) -> (u64, i64, i64, u64) {

@@ -7,18 +7,9 @@ use eventlab_download::loopback::{Behaviour, Server};
 use eventlab_download::{fetch, FetchOptions, FileSpec, Progress};
 use eventlab_events::{EventReader, LayoutMapping};
 use eventlab_groundtruth::TrackPositions;
-use eventlab_plugin_api::types::{PrepareRequest, TimeUnitName};
+use eventlab_plugin_api::types::TimeUnitName;
 use eventlab_plugin_api::{Dataset, ErrorCode};
-
-fn request(raw_dir: &std::path::Path, out: &std::path::Path, seq: &str) -> PrepareRequest {
-    PrepareRequest {
-        sequence: seq.into(),
-        raw_dir: raw_dir.to_path_buf(),
-        out_dir: out.to_path_buf(),
-        cache_dir: out.join("cache"),
-        threads: 1,
-    }
-}
+use eventlab_plugin_testkit::dataset::prepare_request as request;
 
 #[test]
 fn each_brightness_has_its_own_file() {

@@ -42,6 +42,18 @@ fn instance(client: &DatasetClient, inputs: &Inputs) -> Result<DatasetInstance, 
     client.instantiate(&params).map_err(|e| e.to_string())
 }
 
+/// A prepare request for `sequence` as the host sends one: files in `raw_dir`, output in
+/// `out_dir`, the cache in `out_dir/cache`, one thread.
+pub fn prepare_request(raw_dir: &Path, out_dir: &Path, sequence: &str) -> PrepareRequest {
+    PrepareRequest {
+        sequence: sequence.into(),
+        raw_dir: raw_dir.to_path_buf(),
+        out_dir: out_dir.to_path_buf(),
+        cache_dir: out_dir.join("cache"),
+        threads: 1,
+    }
+}
+
 fn request(root: &Path, raw_root: Option<&Path>, seq: &str) -> PrepareRequest {
     PrepareRequest {
         sequence: seq.into(),

@@ -6,10 +6,16 @@
 //! the built library through dlopen ([`baseline::run_suite`], [`dataset::run_suite`]).
 //! Every case has a label (`baseline=sad case=lifecycle`) and the suites take a filter, as
 //! ripgrep's `SearcherTester` does.
+//!
+//! Beside the suites, the pieces every plugin's own tests kept copying: the sample
+//! recordings ([`samples`]), an HDF5 stand-in writer ([`stand_ins`]), a prepare request
+//! ([`dataset::prepare_request`]) and typed params ([`params_from_yaml`]).
 
 pub mod baseline;
 pub mod dataset;
 mod fixtures;
+pub mod samples;
+pub mod stand_ins;
 
 /// The outcome of one labelled case.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -89,6 +95,16 @@ pub fn params_from_defaults(
     Ok(base)
 }
 
+/// The plugin's YAML defaults with top-level `overrides` (as the host merges them),
+/// deserialized into the plugin's own params type `P`.
+pub fn params_from_yaml<P: serde::de::DeserializeOwned>(
+    defaults_yaml: &str,
+    overrides: &serde_json::Value,
+) -> Result<P, String> {
+    let json = params_from_defaults(defaults_yaml, overrides)?;
+    serde_json::from_value(json).map_err(|e| format!("the merged params are refused: {e}"))
+}
+
 /// The `info` case of every suite: kind, name, API major and version shape.
 pub(crate) fn check_info(
     info: &eventlab_plugin_api::PluginInfo,
@@ -153,5 +169,43 @@ pub(crate) fn check_unknown_key_refused<T>(
         Err(e) => Err(format!(
             "an unknown key gave {e} instead of an invalid-params error"
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, PartialEq, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Params {
+        window_ms: u32,
+        mirror: Option<String>,
+    }
+
+    const YAML: &str = "window_ms: 66\nmirror: null\n";
+
+    #[test]
+    fn params_from_yaml_merges_overrides_into_the_plugin_type() {
+        let p: Params = params_from_yaml(YAML, &serde_json::json!({})).unwrap();
+        assert_eq!(
+            p,
+            Params {
+                window_ms: 66,
+                mirror: None
+            }
+        );
+        let p: Params =
+            params_from_yaml(YAML, &serde_json::json!({"mirror": "http://127.0.0.1:1/m"})).unwrap();
+        assert_eq!(p.mirror.as_deref(), Some("http://127.0.0.1:1/m"));
+        assert_eq!(p.window_ms, 66);
+    }
+
+    #[test]
+    fn params_from_yaml_says_why_it_refuses() {
+        let e = params_from_yaml::<Params>(YAML, &serde_json::json!({"windw_ms": 1})).unwrap_err();
+        assert!(e.contains("refused") && e.contains("windw_ms"), "{e}");
+        let e = params_from_yaml::<Params>("window_ms: [", &serde_json::json!({})).unwrap_err();
+        assert!(e.contains("does not parse"), "{e}");
     }
 }

@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use eventlab_core::{EventChunk, EventSource};
+use eventlab_core::EventChunk;
 use eventlab_dataset_brisbane_event::Params;
+use eventlab_plugin_testkit::{samples, stand_ins};
 
 /// sunset1's `video_beginning` in ns (1587452582.35 s).
 pub const SUNSET1_VIDEO_NS: i64 = 1_587_452_582_350_000_000;
@@ -14,55 +15,19 @@ pub const FIRST_EVENT_NS: i64 = SUNSET1_VIDEO_NS - 1_000_000_000;
 /// Events in the DAVIS346 sample (SOURCES.md).
 pub const SAMPLE_EVENTS: usize = 78_830;
 
-pub fn samples_dir() -> PathBuf {
-    let dir = match std::env::var_os("EVENTLAB_SAMPLES") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../../shared/data/samples"),
-    };
-    assert!(
-        dir.is_dir(),
-        "sample recordings not found at {} (set EVENTLAB_SAMPLES to the samples folder)",
-        dir.display()
-    );
-    dir
-}
-
 /// The real DAVIS346 recording, moved onto sunset1's ROS clock (ns).
 pub fn davis346_events() -> EventChunk {
-    let path = samples_dir().join("aedat4/davis346.aedat4");
+    let path = samples::samples_dir().join("aedat4/davis346.aedat4");
     let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let mut all = EventChunk::default();
-    let mut chunk = EventChunk::default();
-    while reader.next_chunk(&mut chunk, 1 << 16).unwrap() {
-        all.t.extend_from_slice(&chunk.t);
-        all.x.extend_from_slice(&chunk.x);
-        all.y.extend_from_slice(&chunk.y);
-        all.p.extend_from_slice(&chunk.p);
-    }
+    let mut all = samples::collect(&mut reader).unwrap();
     assert_eq!(all.len(), SAMPLE_EVENTS);
-    let t0 = all.t[0];
-    for t in &mut all.t {
-        *t = FIRST_EVENT_NS + (*t - t0) * 1000; // µs → ns
-    }
+    samples::retime(&mut all, FIRST_EVENT_NS, samples::US_TO_NS);
     all
 }
 
 /// `dvs_vpr_<stamp>.hdf5` as Event-LAB lays it out: /events/{t u64 ns, x, y u16, p bool}.
 pub fn write_events_hdf5(path: &Path, ev: &EventChunk) {
-    let file = hdf5::File::create(path).unwrap();
-    let g = file.create_group("events").unwrap();
-    let t: Vec<u64> = ev.t.iter().map(|&t| t as u64).collect();
-    let p: Vec<bool> = ev.p.iter().map(|&p| p == 1).collect();
-    g.new_dataset_builder().with_data(&t).create("t").unwrap();
-    g.new_dataset_builder()
-        .with_data(&ev.x)
-        .create("x")
-        .unwrap();
-    g.new_dataset_builder()
-        .with_data(&ev.y)
-        .create("y")
-        .unwrap();
-    g.new_dataset_builder().with_data(&p).create("p").unwrap();
+    stand_ins::write_qvpr_events_hdf5(path, ev).unwrap();
 }
 
 fn nmea_sentence(body: &str) -> String {
@@ -108,7 +73,6 @@ pub fn write_sunset1(raw_root: &Path) -> PathBuf {
 
 /// The plugin's defaults with top-level `overrides`, as the host merges them.
 pub fn params(overrides: serde_json::Value) -> Params {
-    let yaml = include_str!("../../brisbane_event.yaml");
-    let json = eventlab_plugin_testkit::params_from_defaults(yaml, &overrides).unwrap();
-    serde_json::from_value(json).unwrap()
+    eventlab_plugin_testkit::params_from_yaml(include_str!("../../brisbane_event.yaml"), &overrides)
+        .unwrap()
 }

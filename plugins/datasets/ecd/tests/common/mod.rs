@@ -6,24 +6,9 @@ use std::path::{Path, PathBuf};
 
 use eventlab_dataset_ecd::Params;
 
-/// The real sample recordings (EVENTLAB_SAMPLES, else ../shared/data/samples beside the
-/// project root).
-pub fn samples_dir() -> PathBuf {
-    let dir = match std::env::var_os("EVENTLAB_SAMPLES") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../../shared/data/samples"),
-    };
-    assert!(
-        dir.is_dir(),
-        "sample recordings not found at {} (set EVENTLAB_SAMPLES to the samples folder)",
-        dir.display()
-    );
-    dir
-}
-
 /// The slider_depth sample files (name, bytes), as the ECD zip holds them.
 pub fn slider_depth_members() -> Vec<(String, Vec<u8>)> {
-    let dir = samples_dir().join("ecd_slider_depth");
+    let dir = eventlab_plugin_testkit::samples::samples_dir().join("ecd_slider_depth");
     ["events.txt", "groundtruth.txt", "calib.txt", "images.txt"]
         .iter()
         .map(|name| {
@@ -92,7 +77,5 @@ pub fn write_slider_depth_zip(raw_root: &Path) -> PathBuf {
 
 /// The plugin's defaults with top-level `overrides`, as the host merges them.
 pub fn params(overrides: serde_json::Value) -> Params {
-    let yaml = include_str!("../../ecd.yaml");
-    let json = eventlab_plugin_testkit::params_from_defaults(yaml, &overrides).unwrap();
-    serde_json::from_value(json).unwrap()
+    eventlab_plugin_testkit::params_from_yaml(include_str!("../../ecd.yaml"), &overrides).unwrap()
 }

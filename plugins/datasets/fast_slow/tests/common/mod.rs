@@ -5,8 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use eventlab_core::{EventChunk, EventSource};
+use eventlab_core::EventChunk;
 use eventlab_dataset_fast_slow::Params;
+use eventlab_plugin_testkit::{samples, stand_ins};
 use parquet::data_type::DoubleType;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
@@ -15,51 +16,13 @@ use parquet::schema::parser::parse_message_type;
 /// Events in the DAVIS346 sample (SOURCES.md).
 pub const SAMPLE_EVENTS: usize = 78_830;
 
-pub fn samples_dir() -> PathBuf {
-    let dir = match std::env::var_os("EVENTLAB_SAMPLES") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../../shared/data/samples"),
-    };
-    assert!(
-        dir.is_dir(),
-        "sample recordings not found at {} (set EVENTLAB_SAMPLES to the samples folder)",
-        dir.display()
-    );
-    dir
-}
-
 /// The real DAVIS346 recording (absolute µs, as jAER/DV stamp it).
 pub fn davis346_events() -> EventChunk {
-    let path = samples_dir().join("aedat4/davis346.aedat4");
+    let path = samples::samples_dir().join("aedat4/davis346.aedat4");
     let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let mut all = EventChunk::default();
-    let mut chunk = EventChunk::default();
-    while reader.next_chunk(&mut chunk, 1 << 16).unwrap() {
-        all.t.extend_from_slice(&chunk.t);
-        all.x.extend_from_slice(&chunk.x);
-        all.y.extend_from_slice(&chunk.y);
-        all.p.extend_from_slice(&chunk.p);
-    }
+    let all = samples::collect(&mut reader).unwrap();
     assert_eq!(all.len(), SAMPLE_EVENTS);
     all
-}
-
-/// `c_<b>_<role>.hdf5` as inferred: /events/{t u64 µs, x, y u16, p bool}.
-pub fn write_events_hdf5(path: &Path, ev: &EventChunk) {
-    let file = hdf5::File::create(path).unwrap();
-    let g = file.create_group("events").unwrap();
-    let t: Vec<u64> = ev.t.iter().map(|&t| t as u64).collect();
-    let p: Vec<bool> = ev.p.iter().map(|&p| p == 1).collect();
-    g.new_dataset_builder().with_data(&t).create("t").unwrap();
-    g.new_dataset_builder()
-        .with_data(&ev.x)
-        .create("x")
-        .unwrap();
-    g.new_dataset_builder()
-        .with_data(&ev.y)
-        .create("y")
-        .unwrap();
-    g.new_dataset_builder().with_data(&p).create("p").unwrap();
 }
 
 /// An odometry parquet `{t (s), x, y}` with one repeated stamp.
@@ -101,7 +64,8 @@ pub fn write_sequence(raw_root: &Path, seq: &str, stem: &str) -> PathBuf {
     let dir = raw_root.join(seq);
     std::fs::create_dir_all(&dir).unwrap();
     let ev = davis346_events();
-    write_events_hdf5(&dir.join(format!("{stem}.hdf5")), &ev);
+    // `c_<b>_<role>.hdf5` as inferred: /events/{t u64 µs, x, y u16, p bool}.
+    stand_ins::write_qvpr_events_hdf5(&dir.join(format!("{stem}.hdf5")), &ev).unwrap();
     let (t, x, y) = odometry_for(&ev);
     write_odometry(&dir.join(format!("{stem}_odom.parquet")), &t, &x, &y);
     dir
@@ -109,9 +73,8 @@ pub fn write_sequence(raw_root: &Path, seq: &str, stem: &str) -> PathBuf {
 
 /// The plugin's defaults with top-level `overrides`, as the host merges them.
 pub fn params(overrides: serde_json::Value) -> Params {
-    let yaml = include_str!("../../fast_slow.yaml");
-    let json = eventlab_plugin_testkit::params_from_defaults(yaml, &overrides).unwrap();
-    serde_json::from_value(json).unwrap()
+    eventlab_plugin_testkit::params_from_yaml(include_str!("../../fast_slow.yaml"), &overrides)
+        .unwrap()
 }
 
 /// A parquet event table `{t INT64 µs, x INT32, y INT32, p INT32}`, in row groups of 20000.

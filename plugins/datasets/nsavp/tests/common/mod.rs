@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use eventlab_core::{EventChunk, EventSource};
+use eventlab_core::EventChunk;
 use eventlab_dataset_nsavp::Params;
+use eventlab_plugin_testkit::samples;
 
 /// TAI nanoseconds of the stand-in's first event.
 pub const FIRST_EVENT_NS: i64 = 1_683_000_000_000_000_000;
@@ -15,36 +16,13 @@ pub const SAMPLE_EVENTS: usize = 111_954;
 pub const START_ECEF: [f64; 3] = [512123.256980, -4698109.353169, 4269242.045445];
 pub const END_ECEF: [f64; 3] = [517731.144315, -4699324.549431, 4267227.657290];
 
-pub fn samples_dir() -> PathBuf {
-    let dir = match std::env::var_os("EVENTLAB_SAMPLES") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../../shared/data/samples"),
-    };
-    assert!(
-        dir.is_dir(),
-        "sample recordings not found at {} (set EVENTLAB_SAMPLES to the samples folder)",
-        dir.display()
-    );
-    dir
-}
-
 /// The real DVXplorer recording on a TAI nanosecond clock.
 pub fn dvxplorer_events() -> EventChunk {
-    let path = samples_dir().join("aedat4/dvxplorer_320x240.aedat4");
+    let path = samples::samples_dir().join("aedat4/dvxplorer_320x240.aedat4");
     let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let mut all = EventChunk::default();
-    let mut chunk = EventChunk::default();
-    while reader.next_chunk(&mut chunk, 1 << 16).unwrap() {
-        all.t.extend_from_slice(&chunk.t);
-        all.x.extend_from_slice(&chunk.x);
-        all.y.extend_from_slice(&chunk.y);
-        all.p.extend_from_slice(&chunk.p);
-    }
+    let mut all = samples::collect(&mut reader).unwrap();
     assert_eq!(all.len(), SAMPLE_EVENTS);
-    let t0 = all.t[0];
-    for t in &mut all.t {
-        *t = FIRST_EVENT_NS + (*t - t0) * 1000;
-    }
+    samples::retime(&mut all, FIRST_EVENT_NS, samples::US_TO_NS);
     all
 }
 
@@ -121,7 +99,5 @@ pub fn write_sequence(raw_root: &Path, seq: &str) -> PathBuf {
 
 /// The plugin's defaults with top-level `overrides`, as the host merges them.
 pub fn params(overrides: serde_json::Value) -> Params {
-    let yaml = include_str!("../../nsavp.yaml");
-    let json = eventlab_plugin_testkit::params_from_defaults(yaml, &overrides).unwrap();
-    serde_json::from_value(json).unwrap()
+    eventlab_plugin_testkit::params_from_yaml(include_str!("../../nsavp.yaml"), &overrides).unwrap()
 }
