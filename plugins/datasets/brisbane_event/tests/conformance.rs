@@ -10,10 +10,6 @@ fn conformance() {
     common::write_sunset1(raw.path());
     assert_conforms_with(
         eventlab_dataset_brisbane_event::eventlab_root_module,
-        &Inputs {
-            overrides: serde_json::json!({}),
-            raw_root: Some(raw.path().to_path_buf()),
-            sequence: Some("sunset1".into()),
-        },
+        &Inputs::from_raw(raw.path(), "sunset1"),
     );
 }

@@ -11,10 +11,6 @@ fn conformance() {
     common::write_slider_depth_zip(raw.path());
     assert_conforms_with(
         eventlab_dataset_ecd::eventlab_root_module,
-        &Inputs {
-            overrides: serde_json::json!({}),
-            raw_root: Some(raw.path().to_path_buf()),
-            sequence: Some("slider_depth".into()),
-        },
+        &Inputs::from_raw(raw.path(), "slider_depth"),
     );
 }

@@ -10,11 +10,7 @@ fn conformance() {
     common::write_sequence(raw.path(), "q_low1", "c_l_qry");
     assert_conforms_with(
         eventlab_dataset_fast_slow::eventlab_root_module,
-        &Inputs {
-            overrides: serde_json::json!({}),
-            raw_root: Some(raw.path().to_path_buf()),
-            sequence: Some("q_low1".into()),
-        },
+        &Inputs::from_raw(raw.path(), "q_low1"),
     );
 }
 
@@ -36,8 +32,7 @@ fn conformance_from_an_aedat2_recording() {
         eventlab_dataset_fast_slow::eventlab_root_module,
         &Inputs {
             overrides: serde_json::json!({"odometry_time_offset": {"value": -(shift as f64), "unit": "us"}}),
-            raw_root: Some(raw.path().to_path_buf()),
-            sequence: Some("q_low1".into()),
+            ..Inputs::from_raw(raw.path(), "q_low1")
         },
     );
 }

@@ -7,9 +7,23 @@ use eventlab_download::loopback::{Behaviour, Server};
 use eventlab_download::{fetch, FetchOptions, FileSpec, Progress};
 use eventlab_events::{EventReader, LayoutMapping};
 use eventlab_groundtruth::TrackPositions;
-use eventlab_plugin_api::types::TimeUnitName;
+use eventlab_plugin_api::types::{PrepareRequest, TimeUnitName};
 use eventlab_plugin_api::{Dataset, ErrorCode};
 use eventlab_plugin_testkit::dataset::prepare_request as request;
+
+/// Prepares `req` again and checks that the converted `events` file was reused, not
+/// rewritten (its modification time is unchanged).
+fn assert_reused(ds: &mut FastSlow, req: &PrepareRequest, events: &std::path::Path) {
+    let modified = || std::fs::metadata(events).unwrap().modified().unwrap();
+    let before = modified();
+    ds.prepare(req).unwrap();
+    assert_eq!(
+        modified(),
+        before,
+        "{} was converted again",
+        events.display()
+    );
+}
 
 #[test]
 fn each_brightness_has_its_own_file() {
@@ -158,18 +172,7 @@ fn a_parquet_event_table_is_converted_and_reused() {
         (ev.t.clone(), ev.x.clone(), ev.y.clone(), ev.p.clone())
     );
     // A second prepare reuses the conversion (same bytes, same modification time).
-    let before = std::fs::metadata(&p.events_path)
-        .unwrap()
-        .modified()
-        .unwrap();
-    ds.prepare(&request(&dir, &out, "q_med4")).unwrap();
-    assert_eq!(
-        std::fs::metadata(&p.events_path)
-            .unwrap()
-            .modified()
-            .unwrap(),
-        before
-    );
+    assert_reused(&mut ds, &request(&dir, &out, "q_med4"), &p.events_path);
 }
 
 /// The original archives' AEDAT 2.0 recording, in the published name `c_<b>_<role>.aedat`,
@@ -248,18 +251,7 @@ fn an_aedat2_recording_is_converted_on_the_camera_clock_and_reused() {
     );
 
     // Reused while the source is unchanged; a replaced source converts again.
-    let before = std::fs::metadata(&p.events_path)
-        .unwrap()
-        .modified()
-        .unwrap();
-    ds.prepare(&request(&dir, &out, "r_high3")).unwrap();
-    assert_eq!(
-        std::fs::metadata(&p.events_path)
-            .unwrap()
-            .modified()
-            .unwrap(),
-        before
-    );
+    assert_reused(&mut ds, &request(&dir, &out, "r_high3"), &p.events_path);
     let half = ev.slice(0..ev.len() / 2);
     common::write_events_aedat2(&dir.join("c_h_ref.aedat"), &half);
     ds.prepare(&request(&dir, &out, "r_high3")).unwrap();

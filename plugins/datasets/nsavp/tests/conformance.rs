@@ -10,10 +10,6 @@ fn conformance() {
     common::write_sequence(raw.path(), "R0_FA0");
     assert_conforms_with(
         eventlab_dataset_nsavp::eventlab_root_module,
-        &Inputs {
-            overrides: serde_json::json!({}),
-            raw_root: Some(raw.path().to_path_buf()),
-            sequence: Some("R0_FA0".into()),
-        },
+        &Inputs::from_raw(raw.path(), "R0_FA0"),
     );
 }

@@ -10,10 +10,6 @@ fn conformance() {
     common::write_sequence(raw.path(), "normal1", "2021-08-19-08-25-42");
     assert_conforms_with(
         eventlab_dataset_qcr_event::eventlab_root_module,
-        &Inputs {
-            overrides: serde_json::json!({}),
-            raw_root: Some(raw.path().to_path_buf()),
-            sequence: Some("normal1".into()),
-        },
+        &Inputs::from_raw(raw.path(), "normal1"),
     );
 }

@@ -32,6 +32,18 @@ pub struct Inputs {
     pub sequence: Option<String>,
 }
 
+impl Inputs {
+    /// `sequence` prepared from the files under `raw_root/<sequence>/` (a stand-in the
+    /// caller wrote), with the plugin's default params.
+    pub fn from_raw(raw_root: &Path, sequence: &str) -> Self {
+        Inputs {
+            overrides: serde_json::json!({}),
+            raw_root: Some(raw_root.to_path_buf()),
+            sequence: Some(sequence.into()),
+        }
+    }
+}
+
 fn instance(client: &DatasetClient, inputs: &Inputs) -> Result<DatasetInstance, String> {
     let overrides = if inputs.overrides.is_null() {
         serde_json::json!({})

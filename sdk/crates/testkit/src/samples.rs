@@ -7,12 +7,15 @@
 //! where set, else `shared/data/samples` beside the workspace, and a missing folder fails the
 //! test with a message that says so (a test must not pass silently without its data).
 //!
-//! The kit does not open recordings itself (that would pull every decoder of
-//! eventlab-formats into each plugin's tests): the caller opens the file with the reader it
-//! already depends on and hands the [`EventSource`] to [`collect`].
+//! The kit does not decode recordings itself (that would pull every decoder of
+//! eventlab-formats into each plugin's tests): the caller hands [`read`] the opener it already
+//! depends on, or opens the file and hands the [`EventSource`] to [`collect`]. What the kit
+//! does keep is each recording's event count from SOURCES.md ([`Recording`]), so a stand-in
+//! built from a truncated or wrongly decoded sample fails where it is read.
 
 use std::ffi::OsString;
-use std::path::PathBuf;
+use std::fmt::Debug;
+use std::path::{Path, PathBuf};
 
 use eventlab_core::{EventChunk, EventSource};
 
@@ -21,6 +24,52 @@ const CHUNK: usize = 1 << 16;
 
 /// Multiply microsecond ticks by this in [`retime`] to get nanoseconds.
 pub const US_TO_NS: i64 = 1_000;
+
+/// One recording of the samples folder and its event count as SOURCES.md gives it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Recording {
+    /// Path inside the samples folder.
+    pub path: &'static str,
+    /// DVS events in it (SOURCES.md).
+    pub events: usize,
+}
+
+/// The DAVIS346 recording (346x260, µs stamps, 2.36 s).
+pub const DAVIS346_AEDAT4: Recording = Recording {
+    path: "aedat4/davis346.aedat4",
+    events: 78_830,
+};
+
+/// The DVXplorer recording (320x240, µs stamps, 0.59 s).
+pub const DVXPLORER_AEDAT4: Recording = Recording {
+    path: "aedat4/dvxplorer_320x240.aedat4",
+    events: 111_954,
+};
+
+/// Every event of `recording`, opened by `open` (for example `eventlab_formats::open` with
+/// default options), in the recording's own unit.
+///
+/// # Panics
+/// When the samples folder is missing ([`samples_dir`]), the file does not open or decode
+/// (naming it), or it holds another number of events than SOURCES.md says.
+pub fn read<S, E>(recording: &Recording, open: impl FnOnce(&Path) -> Result<S, E>) -> EventChunk
+where
+    S: EventSource,
+    E: Debug,
+{
+    let path = samples_dir().join(recording.path);
+    let mut source =
+        open(&path).unwrap_or_else(|e| panic!("cannot open {}: {e:?}", path.display()));
+    let all =
+        collect(&mut source).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    assert_eq!(
+        all.len(),
+        recording.events,
+        "{} holds another number of events than SOURCES.md gives",
+        path.display()
+    );
+    all
+}
 
 /// The sample recordings folder: `EVENTLAB_SAMPLES` where set, else `shared/data/samples`
 /// beside the workspace root.
@@ -108,6 +157,36 @@ mod tests {
             resolve(Some("/elsewhere/samples".into())),
             PathBuf::from("/elsewhere/samples")
         );
+    }
+
+    #[test]
+    fn read_checks_the_count_from_sources_md() {
+        let opened = std::cell::Cell::new(None);
+        let events = chunk(&(0..78_830).collect::<Vec<_>>());
+        let all = read(&DAVIS346_AEDAT4, |p| {
+            opened.set(Some(p.to_path_buf()));
+            Ok::<_, String>(MemorySource::new(events.clone(), TimeUnit::Us, None))
+        });
+        assert_eq!(all, events);
+        assert_eq!(
+            opened.take().unwrap(),
+            samples_dir().join("aedat4/davis346.aedat4")
+        );
+        assert!(samples_dir().join(DVXPLORER_AEDAT4.path).is_file());
+    }
+
+    #[test]
+    #[should_panic(expected = "another number of events than SOURCES.md")]
+    fn read_refuses_a_short_recording() {
+        read(&DAVIS346_AEDAT4, |_| {
+            Ok::<_, String>(MemorySource::new(chunk(&[1, 2]), TimeUnit::Us, None))
+        });
+    }
+
+    #[test]
+    #[should_panic(expected = "cannot open")]
+    fn read_names_a_file_that_does_not_open() {
+        read(&DAVIS346_AEDAT4, |_| Err::<MemorySource, _>("bad magic"));
     }
 
     #[test]

@@ -13,14 +13,13 @@ pub const SUNSET1_VIDEO_NS: i64 = 1_587_452_582_350_000_000;
 /// The stand-in's first event: one second before the video begins.
 pub const FIRST_EVENT_NS: i64 = SUNSET1_VIDEO_NS - 1_000_000_000;
 /// Events in the DAVIS346 sample (SOURCES.md).
-pub const SAMPLE_EVENTS: usize = 78_830;
+pub const SAMPLE_EVENTS: usize = samples::DAVIS346_AEDAT4.events;
 
 /// The real DAVIS346 recording, moved onto sunset1's ROS clock (ns).
 pub fn davis346_events() -> EventChunk {
-    let path = samples::samples_dir().join("aedat4/davis346.aedat4");
-    let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let mut all = samples::collect(&mut reader).unwrap();
-    assert_eq!(all.len(), SAMPLE_EVENTS);
+    let mut all = samples::read(&samples::DAVIS346_AEDAT4, |p| {
+        eventlab_formats::open(p, &eventlab_formats::OpenOptions::new())
+    });
     samples::retime(&mut all, FIRST_EVENT_NS, samples::US_TO_NS);
     all
 }

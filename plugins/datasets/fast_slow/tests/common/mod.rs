@@ -14,15 +14,13 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
 
 /// Events in the DAVIS346 sample (SOURCES.md).
-pub const SAMPLE_EVENTS: usize = 78_830;
+pub const SAMPLE_EVENTS: usize = samples::DAVIS346_AEDAT4.events;
 
 /// The real DAVIS346 recording (absolute µs, as jAER/DV stamp it).
 pub fn davis346_events() -> EventChunk {
-    let path = samples::samples_dir().join("aedat4/davis346.aedat4");
-    let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let all = samples::collect(&mut reader).unwrap();
-    assert_eq!(all.len(), SAMPLE_EVENTS);
-    all
+    samples::read(&samples::DAVIS346_AEDAT4, |p| {
+        eventlab_formats::open(p, &eventlab_formats::OpenOptions::new())
+    })
 }
 
 /// An odometry parquet `{t (s), x, y}` with one repeated stamp.

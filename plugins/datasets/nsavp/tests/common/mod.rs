@@ -11,17 +11,16 @@ use eventlab_plugin_testkit::samples;
 /// TAI nanoseconds of the stand-in's first event.
 pub const FIRST_EVENT_NS: i64 = 1_683_000_000_000_000_000;
 /// Events in the DVXplorer sample (SOURCES.md).
-pub const SAMPLE_EVENTS: usize = 111_954;
+pub const SAMPLE_EVENTS: usize = samples::DVXPLORER_AEDAT4.events;
 /// The place-recognition tutorial's route endpoints (ECEF metres).
 pub const START_ECEF: [f64; 3] = [512123.256980, -4698109.353169, 4269242.045445];
 pub const END_ECEF: [f64; 3] = [517731.144315, -4699324.549431, 4267227.657290];
 
 /// The real DVXplorer recording on a TAI nanosecond clock.
 pub fn dvxplorer_events() -> EventChunk {
-    let path = samples::samples_dir().join("aedat4/dvxplorer_320x240.aedat4");
-    let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let mut all = samples::collect(&mut reader).unwrap();
-    assert_eq!(all.len(), SAMPLE_EVENTS);
+    let mut all = samples::read(&samples::DVXPLORER_AEDAT4, |p| {
+        eventlab_formats::open(p, &eventlab_formats::OpenOptions::new())
+    });
     samples::retime(&mut all, FIRST_EVENT_NS, samples::US_TO_NS);
     all
 }

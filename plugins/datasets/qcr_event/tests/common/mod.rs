@@ -11,14 +11,13 @@ use eventlab_plugin_testkit::{samples, stand_ins};
 /// The stand-in's first event (ns): normal1's recording start, 2021-08-19 08:25:42 AEST.
 pub const FIRST_EVENT_NS: i64 = 1_629_325_542_000_000_000;
 /// Events in the DAVIS346 sample (SOURCES.md).
-pub const SAMPLE_EVENTS: usize = 78_830;
+pub const SAMPLE_EVENTS: usize = samples::DAVIS346_AEDAT4.events;
 
 /// The real DAVIS346 recording in ns from FIRST_EVENT_NS.
 pub fn davis346_events() -> EventChunk {
-    let path = samples::samples_dir().join("aedat4/davis346.aedat4");
-    let mut reader = eventlab_formats::open(&path, &eventlab_formats::OpenOptions::new()).unwrap();
-    let mut all = samples::collect(&mut reader).unwrap();
-    assert_eq!(all.len(), SAMPLE_EVENTS);
+    let mut all = samples::read(&samples::DAVIS346_AEDAT4, |p| {
+        eventlab_formats::open(p, &eventlab_formats::OpenOptions::new())
+    });
     samples::retime(&mut all, FIRST_EVENT_NS, samples::US_TO_NS);
     all
 }
