@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use eventlab_plugin_testkit::samples::samples_dir;
 use eventlab_tests::{run_eventlab, text, workspace_root};
 
 fn copy_tree(src: &Path, dst: &Path, top: bool) {
@@ -287,18 +288,6 @@ fn data_list_and_fetch_download_verify_and_prepare_a_sequence() {
     let out = run_eventlab(&root, &args, &envs);
     assert!(out.status.success(), "{}", text(&out));
     assert_eq!(server.seen().len(), before);
-}
-
-fn samples_dir() -> std::path::PathBuf {
-    let samples = std::env::var_os("EVENTLAB_SAMPLES")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join("../shared/data/samples"));
-    assert!(
-        samples.is_dir(),
-        "sample recordings not found at {} (set EVENTLAB_SAMPLES)",
-        samples.display()
-    );
-    samples
 }
 
 fn find_file(dir: &Path, name: &str) -> Option<std::path::PathBuf> {
