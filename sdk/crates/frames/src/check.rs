@@ -82,17 +82,6 @@ impl ChunkChecker {
         }
     }
 
-    /// A checker resumed inside a stream: `events_seen` events were accepted before, the
-    /// last of them at `last_t` (`None`: at the stream's start). The two-worker path
-    /// checks each block with one, exactly as the sequential checker would reach it.
-    pub(crate) fn resume(sensor: SensorSize, events_seen: u64, last_t: Option<i64>) -> Self {
-        Self {
-            sensor,
-            events_seen,
-            last_t,
-        }
-    }
-
     /// Accepts `chunk` (the stream's next one) or names its first offending event:
     /// [`check_values`], then [`Self::check_order`].
     pub(crate) fn check(&mut self, chunk: &EventChunk) -> Result<(), FramesError> {

@@ -13,7 +13,6 @@
 //! subsampling) are documented in [`crate::params`] and [`crate::subsample`].
 
 use eventlab_core::{EventChunk, EventSource, MemoryFrames, Place, SensorSize, TimeUnit};
-use eventlab_events::EventReader;
 
 use crate::check::{self, ChunkChecker};
 use crate::hot_pixels::HotPixelSet;
@@ -30,6 +29,9 @@ use crate::FramesError;
 /// 0.15-0.16 s with 2^20, and framing 0.23-0.28 s against 0.35-0.36 s. It is also the
 /// standard writer's HDF5 chunk, so compressed reads decode whole chunks.
 pub const DEFAULT_CHUNK_EVENTS: usize = 1 << 18;
+
+/// Events per block of the counting loop (their `u32` cell indices, 16 KiB, stay in L1).
+const COUNT_BLOCK: usize = 4096;
 
 /// The shape and clock of the frames being generated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -182,7 +184,7 @@ impl FrameBuilder {
             checker: ChunkChecker::new(layout.sensor),
             hot,
             acc: vec![0; layout.frame_len()],
-            cells: vec![0; kernels::COUNT_BLOCK],
+            cells: vec![0; COUNT_BLOCK],
             acc_events: 0,
             mode,
             start: None,
@@ -262,23 +264,35 @@ impl FrameBuilder {
         Ok(stats)
     }
 
-    /// Counts events `range` of `chunk` (validated: inside the sensor, polarity 0/1) with
-    /// [`kernels::count_into`].
+    /// Counts events `range` of `chunk` (validated: inside the sensor, polarity 0/1).
+    ///
+    /// Two passes per block of [`COUNT_BLOCK`] events: first every event's cell index
+    /// (`(p * height + y) * width + x`, or `y * width + x` summed) in `u32` lanes, a loop
+    /// without branches that is vectorised ([`kernels::cell_indices`]); then the scatter-add
+    /// over those indices, whose only branch is the (never taken) bounds check. Measured
+    /// about twice as fast as computing the index inside the scatter loop in `usize`.
     fn accumulate(&mut self, chunk: &EventChunk, range: std::ops::Range<usize>) {
         let w = u32::from(self.layout.sensor.width);
         let h = u32::from(self.layout.sensor.height);
-        let split = self.params.polarity == PolarityMode::Split;
-        kernels::count_into(
-            &mut self.acc,
+        let (xs, ys, ps) = (
             &chunk.x[range.clone()],
             &chunk.y[range.clone()],
-            &chunk.p[range.clone()],
-            w,
-            h,
-            split,
-            &mut self.cells,
+            &chunk.p[range],
         );
-        self.acc_events += range.len() as u64;
+        let split = self.params.polarity == PolarityMode::Split;
+        let acc = &mut self.acc[..];
+        let blocks = xs
+            .chunks(COUNT_BLOCK)
+            .zip(ys.chunks(COUNT_BLOCK))
+            .zip(ps.chunks(COUNT_BLOCK));
+        for ((xb, yb), pb) in blocks {
+            let cells = &mut self.cells[..xb.len()];
+            kernels::cell_indices(xb, yb, pb, w, h, split, cells);
+            for &c in cells.iter() {
+                acc[c as usize] += 1;
+            }
+        }
+        self.acc_events += xs.len() as u64;
     }
 
     fn push_windows(
@@ -490,67 +504,16 @@ pub fn generate_frames<S: EventSource>(
     builder.finish()
 }
 
-/// Generates frames using two cores, with the same frames, statistics and errors as
-/// [`generate_frames`].
-///
-/// When `source` is an [`EventReader`] on a file whose columns are stored without filters
-/// (see [`EventReader::direct_columns`]), two workers each read and count their own share
-/// of the recording (see [`crate::parallel`]); memory: a few frame buffers and one chunk of
-/// [`DEFAULT_CHUNK_EVENTS`] events per worker. Otherwise reading (and decompression) runs
-/// on a second thread so that it overlaps counting; memory: three chunk buffers.
-pub fn generate_frames_prefetched<S: EventSource + Send + 'static>(
+/// Generates frames with reading (and decompression) on a second thread, so that I/O and
+/// counting overlap. Memory: three chunk buffers of [`DEFAULT_CHUNK_EVENTS`] events.
+pub fn generate_frames_prefetched<S: EventSource + Send>(
     source: &mut S,
     params: &FrameParams,
     hot: HotPixelSet,
     sink: &mut dyn FrameSink,
 ) -> Result<GenerationStats, FramesError> {
     let layout = layout_for(source.info(), params)?;
-    let builder = FrameBuilder::new(params, layout, hot)?;
-    let any: &mut dyn std::any::Any = source;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if let (Some(reader), true) = (any.downcast_mut::<EventReader>(), cores >= 2) {
-        if let Some(stats) = generate_frames_two_workers(reader, params, builder.hot.clone(), sink)?
-        {
-            return Ok(stats);
-        }
-    }
-    prefetched(source, layout, builder, sink)
-}
-
-/// The two-worker path of [`generate_frames_prefetched`] on its own (see
-/// [`crate::parallel`]): `Ok(None)`, with nothing read from `reader` and nothing emitted,
-/// when it does not apply (filtered columns, event-count frames with hot pixels, fewer than
-/// two chunks of [`DEFAULT_CHUNK_EVENTS`] events, window arithmetic near the `i64` limits).
-pub fn generate_frames_two_workers(
-    reader: &mut EventReader,
-    params: &FrameParams,
-    hot: HotPixelSet,
-    sink: &mut dyn FrameSink,
-) -> Result<Option<GenerationStats>, FramesError> {
-    let layout = layout_for(reader.info(), params)?;
-    let builder = FrameBuilder::new(params, layout, hot)?;
-    if !crate::parallel::supports(params, &builder.hot) {
-        return Ok(None);
-    }
-    let Some(direct) = reader.direct_columns() else {
-        return Ok(None);
-    };
-    let done = crate::parallel::generate(&direct, params, layout, &builder.hot, sink)?;
-    if done.is_some() {
-        reader
-            .seek_index(reader.len())
-            .map_err(FramesError::source)?;
-    }
-    Ok(done)
-}
-
-/// [`generate_frames_prefetched`] with a reading thread and a counting thread.
-fn prefetched<S: EventSource + Send>(
-    source: &mut S,
-    layout: FrameLayout,
-    mut builder: FrameBuilder,
-    sink: &mut dyn FrameSink,
-) -> Result<GenerationStats, FramesError> {
+    let mut builder = FrameBuilder::new(params, layout, hot)?;
     let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<EventChunk>(2);
     let (empty_tx, empty_rx) = std::sync::mpsc::channel::<EventChunk>();
     for _ in 0..3 {

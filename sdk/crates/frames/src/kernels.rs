@@ -69,41 +69,6 @@ pub(crate) fn cell_indices(
     cells_body(x, y, p, width, height, split, out)
 }
 
-/// Events per block of the counting loop (their `u32` cell indices, 16 KiB, stay in L1).
-pub(crate) const COUNT_BLOCK: usize = 4096;
-
-/// Adds one to `acc` at the cell of every event (`x`, `y`, `p` validated as for
-/// [`cell_indices`]; `cells` is scratch of at least [`COUNT_BLOCK`] values).
-///
-/// Two passes per block of [`COUNT_BLOCK`] events: first every event's cell index in `u32`
-/// lanes, a loop without branches that is vectorised ([`cell_indices`]); then the
-/// scatter-add over those indices, whose only branch is the (never taken) bounds check.
-/// Measured about twice as fast as computing the index inside the scatter loop in `usize`.
-/// One function for the sequential and the two-worker paths, so both count alike.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn count_into(
-    acc: &mut [u32],
-    x: &[u16],
-    y: &[u16],
-    p: &[u8],
-    width: u32,
-    height: u32,
-    split: bool,
-    cells: &mut [u32],
-) {
-    let blocks = x
-        .chunks(COUNT_BLOCK)
-        .zip(y.chunks(COUNT_BLOCK))
-        .zip(p.chunks(COUNT_BLOCK));
-    for ((xb, yb), pb) in blocks {
-        let cells = &mut cells[..xb.len()];
-        cell_indices(xb, yb, pb, width, height, split, cells);
-        for &c in cells.iter() {
-            acc[c as usize] += 1;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

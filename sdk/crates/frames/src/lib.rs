@@ -23,7 +23,6 @@ pub mod file;
 pub mod generate;
 pub mod hot_pixels;
 mod kernels;
-mod parallel;
 pub mod params;
 pub mod pipeline;
 pub mod subsample;
@@ -34,8 +33,8 @@ pub use count_match::{match_event_counts, CountMatch};
 pub use error::FramesError;
 pub use file::{FramesFile, FramesMeta, FramesWriter};
 pub use generate::{
-    generate_frames, generate_frames_prefetched, generate_frames_two_workers, generate_in_memory,
-    FrameBuilder, FrameLayout, FrameSink, GenerationStats,
+    generate_frames, generate_frames_prefetched, generate_in_memory, FrameBuilder, FrameLayout,
+    FrameSink, GenerationStats,
 };
 pub use hot_pixels::HotPixelSet;
 pub use params::{

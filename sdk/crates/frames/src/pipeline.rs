@@ -13,7 +13,7 @@ use crate::{FrameParams, FramesError, GenerationStats};
 
 /// Generates the frames of the source that `open_source` opens and writes them to `dest`
 /// (atomically). `source_checksum` and `cache_key` are recorded in the file.
-pub fn build_frames_file<S: EventSource + Send + 'static>(
+pub fn build_frames_file<S: EventSource + Send>(
     open_source: &mut dyn FnMut() -> Result<S, FramesError>,
     params: &FrameParams,
     source_checksum: &str,
