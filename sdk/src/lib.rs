@@ -5,6 +5,8 @@
 //! crate and sees them all under stable paths.
 
 pub mod convert;
+pub mod params;
+pub mod plugin_io;
 
 pub use eventlab_core as core;
 pub use eventlab_events as events;

@@ -6,12 +6,12 @@
 //! sequence-filtered matrix; the headline result, as upstream scores it) with their
 //! sidecars, and `lens_run.json` (the seed, where the model came from, the parameters).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use eventlab_frames::FramesFile;
 use eventlab_plugin_api::info::StaticInfo;
-use eventlab_plugin_api::types::{Execution, MatrixKind, MatrixOutput, MethodOutput, RunContext};
+use eventlab_plugin_api::types::{Execution, MatrixKind, MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, PluginError};
+use eventlab_sdk::plugin_io::{open_frames, written_matrix};
 
 use crate::error::LensError;
 use crate::params::{LensParams, DEFAULT_PARAMS_YAML};
@@ -39,11 +39,6 @@ fn to_plugin_error(e: LensError) -> PluginError {
             ),
         other => PluginError::bad_data(other.to_string()),
     }
-}
-
-fn open_frames(path: &Path) -> Result<FramesFile, PluginError> {
-    FramesFile::open(path)
-        .map_err(|e| PluginError::bad_data(format!("frames file {}: {e}", path.display())))
 }
 
 impl LensBaseline {
@@ -144,25 +139,20 @@ impl Baseline for LensBaseline {
     }
 
     fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginError> {
-        let raw = ctx.output_dir.join(RAW_FILE);
-        if !raw.is_file() {
-            return Err(PluginError::missing_input(format!(
-                "{} was not written (did run fail?)",
-                raw.display()
-            )));
-        }
-        let seq = ctx.output_dir.join(SEQ_FILE);
         let has_seq = self.params.sequence_length > 0;
-        if has_seq && !seq.is_file() {
-            return Err(PluginError::missing_input(format!(
-                "{} was not written",
-                seq.display()
-            )));
-        }
-        let mut matrices =
-            vec![MatrixOutput::new(raw, "raw", MatrixKind::Similarity).with_primary(!has_seq)];
+        let raw = written_matrix(
+            &ctx.output_dir.join(RAW_FILE),
+            "raw",
+            MatrixKind::Similarity,
+        )?;
+        let mut matrices = vec![raw.with_primary(!has_seq)];
         if has_seq {
-            matrices.push(MatrixOutput::new(seq, "seq", MatrixKind::Similarity).with_primary(true));
+            let seq = written_matrix(
+                &ctx.output_dir.join(SEQ_FILE),
+                "seq",
+                MatrixKind::Similarity,
+            )?;
+            matrices.push(seq.with_primary(true));
         }
         Ok(MethodOutput::Matrices { matrices })
     }

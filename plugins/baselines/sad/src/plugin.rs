@@ -10,12 +10,11 @@
 // static; everything written here is documented.
 #![allow(missing_docs)]
 
-use std::path::Path;
 
-use eventlab_frames::FramesFile;
 use eventlab_plugin_api::info::StaticInfo;
-use eventlab_plugin_api::types::{Execution, MatrixKind, MatrixOutput, MethodOutput, RunContext};
+use eventlab_plugin_api::types::{Execution, MatrixKind, MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, PluginError};
+use eventlab_sdk::plugin_io::{open_frames, written_matrices};
 
 use crate::error::SadError;
 use crate::params::SadParams;
@@ -42,12 +41,6 @@ fn to_plugin_error(e: SadError) -> PluginError {
         ),
         other => PluginError::bad_data(other.to_string()),
     }
-}
-
-fn open_frames(path: &Path) -> Result<FramesFile, PluginError> {
-    FramesFile::open(path).map_err(|e| {
-        PluginError::missing_input(format!("cannot open frames file {}: {e}", path.display()))
-    })
 }
 
 impl Baseline for SadBaseline {
@@ -87,21 +80,11 @@ impl Baseline for SadBaseline {
     }
 
     fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginError> {
-        let names = matrix_names(&self.params);
-        let headline = names.len() - 1;
-        let mut matrices = Vec::new();
-        for (i, name) in names.into_iter().enumerate() {
-            let path = ctx.output_dir.join(format!("{name}.npy"));
-            if !path.is_file() {
-                return Err(PluginError::missing_input(format!(
-                    "{} was not written (did the run fail?)",
-                    path.display()
-                )));
-            }
-            matrices.push(
-                MatrixOutput::new(path, name, MatrixKind::Distance).with_primary(i == headline),
-            );
-        }
+        let names: Vec<String> = matrix_names(&self.params)
+            .into_iter()
+            .map(String::from)
+            .collect();
+        let matrices = written_matrices(&ctx.output_dir, &names, MatrixKind::Distance)?;
         Ok(MethodOutput::Matrices { matrices })
     }
 

@@ -24,12 +24,12 @@ use std::path::{Path, PathBuf};
 
 use eventlab_core::atomic;
 use eventlab_events::EventReader;
-use eventlab_frames::FramesFile;
 use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{
-    Execution, MatrixKind, MatrixOutput, MethodOutput, MethodPlace, MethodPlaces, RunContext,
+    Execution, MatrixKind, MethodOutput, MethodPlace, MethodPlaces, RunContext,
 };
 use eventlab_plugin_api::{Baseline, PluginError};
+use eventlab_sdk::plugin_io::{open_frames, written_matrices};
 use serde::Serialize;
 
 use crate::error::SparseEventError;
@@ -119,12 +119,6 @@ fn read_places(path: &Path) -> Result<MethodPlaces, PluginError> {
         .map_err(|e| PluginError::bad_data(format!("{} is not a places list: {e}", path.display())))
 }
 
-fn open_frames(path: &Path) -> Result<FramesFile, PluginError> {
-    FramesFile::open(path).map_err(|e| {
-        PluginError::missing_input(format!("cannot open frames file {}: {e}", path.display()))
-    })
-}
-
 impl Baseline for SparseEventBaseline {
     type Params = SparseEventParams;
     const INFO: StaticInfo = StaticInfo {
@@ -172,27 +166,20 @@ impl Baseline for SparseEventBaseline {
     }
 
     fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginError> {
-        let names = matrix_names(&self.params);
-        let headline = names.len() - 1;
         let places = match self.params.multiplier_factor {
             Some(_) => Some(read_places(&ctx.output_dir.join(EVENT_COUNT_PLACES))?),
             None => None,
         };
-        let mut matrices = Vec::with_capacity(names.len());
-        for (i, name) in names.into_iter().enumerate() {
-            let path = ctx.output_dir.join(matrix_file(&name));
-            if !path.is_file() {
-                return Err(PluginError::missing_input(format!(
-                    "{} was not written (did the run fail?)",
-                    path.display()
-                )));
-            }
-            let mut m =
-                MatrixOutput::new(path, name, MatrixKind::Distance).with_primary(i == headline);
-            if let Some(p) = &places {
-                m = m.with_places(p.clone());
-            }
-            matrices.push(m);
+        let mut matrices = written_matrices(
+            &ctx.output_dir,
+            &matrix_names(&self.params),
+            MatrixKind::Distance,
+        )?;
+        if let Some(p) = places {
+            matrices = matrices
+                .into_iter()
+                .map(|m| m.with_places(p.clone()))
+                .collect();
         }
         Ok(MethodOutput::Matrices { matrices })
     }

@@ -27,7 +27,7 @@ use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, RemoteFile, SequenceFacts, TimeUnitName,
     TimeValue, TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 
 pub use params::{Params, SequenceParams, TimeParam};
 
@@ -51,14 +51,7 @@ enum EventsSource {
 
 impl BrisbaneEvent {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        self.params.sequences.get(name).ok_or_else(|| {
-            let known: Vec<&str> = self.params.sequences.keys().map(String::as_str).collect();
-            PluginError::new(
-                ErrorCode::UNKNOWN_NAME,
-                format!("unknown Brisbane-Event-VPR traverse {name:?}"),
-            )
-            .with_hint(format!("known traverses: {}", known.join(", ")))
-        })
+        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "Brisbane-Event-VPR traverse", name)
     }
 
     fn events_name(s: &SequenceParams) -> String {

@@ -3,7 +3,6 @@
 use std::collections::BTreeMap;
 
 use eventlab_events::LayoutMapping;
-use eventlab_plugin_api::types::{TimeUnitName, TimeValue};
 use serde::{Deserialize, Serialize};
 
 /// Every key of `brisbane_event.yaml`.
@@ -33,40 +32,8 @@ pub struct Params {
     pub sequences: BTreeMap<String, SequenceParams>,
 }
 
-/// A time with its unit, as written in the YAML.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct TimeParam {
-    /// The number.
-    pub value: f64,
-    /// `ns`, `us`, `ms` or `s`.
-    #[schemars(with = "String")]
-    pub unit: TimeUnitName,
-}
+pub use eventlab_sdk::params::TimeParam;
 
-impl TimeParam {
-    /// In ticks of `unit`, scaled exactly from the decimal digits (an epoch time in
-    /// nanoseconds does not survive a trip through f64 multiplication). `None` if it does
-    /// not fit.
-    pub fn ticks(&self, unit: eventlab_core::TimeUnit) -> Option<i64> {
-        use eventlab_core::TimeUnit;
-        let from = match self.unit {
-            TimeUnitName::Ns => TimeUnit::Ns,
-            TimeUnitName::Us => TimeUnit::Us,
-            TimeUnitName::Ms => TimeUnit::Ms,
-            TimeUnitName::S => TimeUnit::S,
-        };
-        eventlab_groundtruth::parse_ticks(&format!("{}", self.value), from, unit)
-    }
-
-    /// As the boundary type.
-    pub fn to_time_value(self) -> TimeValue {
-        TimeValue {
-            value: self.value,
-            unit: self.unit,
-        }
-    }
-}
 
 /// One traverse.
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]

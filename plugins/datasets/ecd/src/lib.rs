@@ -24,7 +24,7 @@ use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, RemoteFile, SequenceFacts, TimeUnitName,
     TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 
 pub use params::{GroundTruth, Params, SequenceParams};
 
@@ -40,14 +40,7 @@ const TRACK_FILE: &str = "track.csv";
 
 impl EcdDataset {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        self.params.sequences.get(name).ok_or_else(|| {
-            let known: Vec<&str> = self.params.sequences.keys().map(String::as_str).collect();
-            PluginError::new(
-                ErrorCode::UNKNOWN_NAME,
-                format!("unknown ECD sequence {name:?}"),
-            )
-            .with_hint(format!("known sequences: {}", known.join(", ")))
-        })
+        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "ECD sequence", name)
     }
 
     fn zip_name(sequence: &str) -> String {

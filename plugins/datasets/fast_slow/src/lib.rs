@@ -28,7 +28,7 @@ use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, RemoteFile, SequenceFacts, TimeUnitName,
     TimeValue, TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 
 pub use params::{Brightness, OdometryColumns, Params, Role, SequenceParams, TimeParam};
 
@@ -44,14 +44,7 @@ const TRACK_FILE: &str = "track.csv";
 
 impl FastSlow {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        self.params.sequences.get(name).ok_or_else(|| {
-            let known: Vec<&str> = self.params.sequences.keys().map(String::as_str).collect();
-            PluginError::new(
-                ErrorCode::UNKNOWN_NAME,
-                format!("unknown Fast-and-Slow sequence {name:?}"),
-            )
-            .with_hint(format!("known sequences: {}", known.join(", ")))
-        })
+        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "Fast-and-Slow sequence", name)
     }
 
     fn events_name(s: &SequenceParams) -> String {

@@ -3,7 +3,6 @@
 use std::collections::BTreeMap;
 
 use eventlab_events::LayoutMapping;
-use eventlab_plugin_api::types::TimeUnitName;
 use serde::{Deserialize, Serialize};
 
 /// Every key of `fast_slow.yaml`.
@@ -45,29 +44,8 @@ pub struct OdometryColumns {
     pub y: String,
 }
 
-/// A time with its unit, as written in the YAML.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct TimeParam {
-    /// The number.
-    pub value: f64,
-    /// `ns`, `us`, `ms` or `s`.
-    #[schemars(with = "String")]
-    pub unit: TimeUnitName,
-}
+pub use eventlab_sdk::params::TimeParam;
 
-impl TimeParam {
-    /// In microseconds (rounded).
-    pub fn micros(&self) -> f64 {
-        let per_us = match self.unit {
-            TimeUnitName::Ns => 1e-3,
-            TimeUnitName::Us => 1.0,
-            TimeUnitName::Ms => 1e3,
-            TimeUnitName::S => 1e6,
-        };
-        (self.value * per_us).round()
-    }
-}
 
 /// Brightness level of a traversal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]

@@ -17,7 +17,7 @@ use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, RemoteFile, SequenceFacts, TimeUnitName,
     TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 use serde::{Deserialize, Serialize};
 
 /// Every key of `nsavp.yaml`.
@@ -67,14 +67,7 @@ const TRACK_FILE: &str = "track.csv";
 
 impl Nsavp {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        self.params.sequences.get(name).ok_or_else(|| {
-            let known: Vec<&str> = self.params.sequences.keys().map(String::as_str).collect();
-            PluginError::new(
-                ErrorCode::UNKNOWN_NAME,
-                format!("unknown NSAVP sequence {name:?}"),
-            )
-            .with_hint(format!("known sequences: {}", known.join(", ")))
-        })
+        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "NSAVP sequence", name)
     }
 
     fn events_name(seq: &str) -> String {

@@ -23,7 +23,7 @@ use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, RemoteFile, SequenceFacts, TimeUnitName,
     TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 
 pub use params::{KnotOrigin, Params, SequenceParams, TimeParam};
 
@@ -48,14 +48,7 @@ struct OpenedEvents {
 
 impl QcrEvent {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        self.params.sequences.get(name).ok_or_else(|| {
-            let known: Vec<&str> = self.params.sequences.keys().map(String::as_str).collect();
-            PluginError::new(
-                ErrorCode::UNKNOWN_NAME,
-                format!("unknown QCR-Event-VPR traverse {name:?}"),
-            )
-            .with_hint(format!("known traverses: {}", known.join(", ")))
-        })
+        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "QCR-Event-VPR traverse", name)
     }
 
     fn file_name(s: &SequenceParams) -> String {

@@ -13,7 +13,7 @@ use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, SequenceFacts, TimeUnitName, TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 
 /// The `synthetic` dataset.
 pub struct SyntheticDataset {
@@ -33,14 +33,11 @@ impl SyntheticDataset {
     fn generated(&self, request: &PrepareRequest) -> Result<GeneratedTraverse, PluginError> {
         let name = request.sequence.as_str();
         if !self.config.traverses.contains_key(name) {
-            return Err(PluginError::new(
-                ErrorCode::UNKNOWN_NAME,
-                format!("unknown synthetic sequence {name:?}"),
-            )
-            .with_hint(format!(
-                "known sequences: {}",
-                self.config.names().join(", ")
-            )));
+            return Err(eventlab_sdk::plugin_io::unknown_sequence(
+                "synthetic sequence",
+                name,
+                self.config.names().iter().map(String::as_str),
+            ));
         }
         let params = self
             .config
@@ -152,6 +149,7 @@ eventlab_plugin_api::export_dataset!(SyntheticDataset);
 #[cfg(test)]
 mod tests {
     use super::*;
+    use eventlab_plugin_api::ErrorCode;
 
     #[test]
     fn describe_lists_every_traverse_with_its_duration() {
