@@ -10,7 +10,6 @@
 // static; everything written here is documented.
 #![allow(missing_docs)]
 
-
 use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{Execution, MatrixKind, MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, PluginError};

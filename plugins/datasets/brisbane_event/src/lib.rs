@@ -51,7 +51,11 @@ enum EventsSource {
 
 impl BrisbaneEvent {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "Brisbane-Event-VPR traverse", name)
+        eventlab_sdk::plugin_io::lookup_sequence(
+            &self.params.sequences,
+            "Brisbane-Event-VPR traverse",
+            name,
+        )
     }
 
     fn events_name(s: &SequenceParams) -> String {

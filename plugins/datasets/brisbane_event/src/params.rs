@@ -34,7 +34,6 @@ pub struct Params {
 
 pub use eventlab_sdk::params::TimeParam;
 
-
 /// One traverse.
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]

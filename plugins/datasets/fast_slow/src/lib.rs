@@ -44,7 +44,11 @@ const TRACK_FILE: &str = "track.csv";
 
 impl FastSlow {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "Fast-and-Slow sequence", name)
+        eventlab_sdk::plugin_io::lookup_sequence(
+            &self.params.sequences,
+            "Fast-and-Slow sequence",
+            name,
+        )
     }
 
     fn events_name(s: &SequenceParams) -> String {

@@ -46,7 +46,6 @@ pub struct OdometryColumns {
 
 pub use eventlab_sdk::params::TimeParam;
 
-
 /// Brightness level of a traversal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]

@@ -48,7 +48,11 @@ struct OpenedEvents {
 
 impl QcrEvent {
     fn sequence(&self, name: &str) -> Result<&SequenceParams, PluginError> {
-        eventlab_sdk::plugin_io::lookup_sequence(&self.params.sequences, "QCR-Event-VPR traverse", name)
+        eventlab_sdk::plugin_io::lookup_sequence(
+            &self.params.sequences,
+            "QCR-Event-VPR traverse",
+            name,
+        )
     }
 
     fn file_name(s: &SequenceParams) -> String {

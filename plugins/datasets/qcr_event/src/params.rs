@@ -46,7 +46,6 @@ pub enum KnotOrigin {
 
 pub use eventlab_sdk::params::TimeParam;
 
-
 /// One traverse.
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
