@@ -2,76 +2,13 @@
 //! eventlab-frames as the host does) → `Baseline::run` → matrices with sidecars →
 //! `parse_results`.
 
-use std::path::Path;
-
 use eventlab_baseline_sad::{SadBaseline, SadParams};
-use eventlab_core::{EventChunk, MatrixKind, MemorySource, ScoreMatrix, SensorSize, TimeUnit};
-use eventlab_frames::{build_frames_file, FrameParams};
-use eventlab_plugin_api::types::{MethodOutput, RunContext, TimeUnitName, TraverseInput};
+use eventlab_core::{MatrixKind, ScoreMatrix};
+use eventlab_plugin_api::types::MethodOutput;
 use eventlab_plugin_api::{Baseline, ErrorCode};
-use rand::{Rng, SeedableRng};
+use eventlab_plugin_testkit::glue::{block_rates, place_events, run_context, write_frames};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-const SENSOR: SensorSize = SensorSize::new(64, 48);
-const WINDOW_US: i64 = 100_000;
-
-fn events(rates: &[Vec<f32>], rng: &mut ChaCha8Rng) -> EventChunk {
-    let mut ev = EventChunk::default();
-    for (i, r) in rates.iter().enumerate() {
-        let mut window: Vec<(i64, u16, u16, u8)> = vec![];
-        for (k, &rate) in r.iter().enumerate() {
-            let n = (rate + rng.gen_range(-1.0f32..1.0)).round().max(0.0) as usize;
-            for _ in 0..n {
-                let t = i as i64 * WINDOW_US + rng.gen_range(0..WINDOW_US);
-                window.push((t, (k % 64) as u16, (k / 64) as u16, rng.gen_range(0..2)));
-            }
-        }
-        if i == 0 {
-            window.push((0, 0, 0, 1));
-        }
-        window.sort_unstable();
-        for (t, x, y, p) in window {
-            ev.push(t, x, y, p);
-        }
-    }
-    ev
-}
-
-fn frames_file(ev: &EventChunk, dest: &Path) {
-    build_frames_file(
-        &mut || Ok(MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR))),
-        &FrameParams::time_window(100.0),
-        "test-source",
-        "test-key",
-        dest,
-    )
-    .unwrap();
-}
-
-fn context(dir: &Path) -> RunContext {
-    let traverse = |name: &str| TraverseInput {
-        sequence: name.into(),
-        events_path: dir.join(format!("{name}_events.h5")),
-        frames_path: dir.join(format!("{name}_frames.h5")),
-        time_unit: TimeUnitName::Us,
-        sensor: [SENSOR.width, SENSOR.height],
-    };
-    let output_dir = dir.join("out");
-    std::fs::create_dir_all(&output_dir).unwrap();
-    RunContext {
-        run_key: "test".into(),
-        dataset: "synthetic".into(),
-        reference: traverse("ref"),
-        query: traverse("qry"),
-        frame_params: serde_json::to_value(FrameParams::time_window(100.0)).unwrap(),
-        work_dir: dir.join("work"),
-        output_dir,
-        cache_dir: dir.join("cache"),
-        seed: 1,
-        threads: 1,
-        extra: Default::default(),
-    }
-}
 
 fn params() -> SadParams {
     SadParams {
@@ -86,17 +23,18 @@ fn params() -> SadParams {
 fn run_writes_matrices_with_sidecars() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let rates: Vec<Vec<f32>> = (0..20)
-        .map(|_| {
-            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
-            (0..SENSOR.pixels())
-                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
-                .collect()
-        })
-        .collect();
-    frames_file(&events(&rates, &mut rng), &dir.path().join("ref_frames.h5"));
-    frames_file(&events(&rates, &mut rng), &dir.path().join("qry_frames.h5"));
-    let ctx = context(dir.path());
+    let rates = block_rates(&mut rng, 20);
+    write_frames(
+        &place_events(&rates, &mut rng),
+        &dir.path().join("ref_frames.h5"),
+    )
+    .unwrap();
+    write_frames(
+        &place_events(&rates, &mut rng),
+        &dir.path().join("qry_frames.h5"),
+    )
+    .unwrap();
+    let ctx = run_context(dir.path(), 1).unwrap();
     let mut b = SadBaseline::new(params()).unwrap();
     b.format_data(&ctx).unwrap();
     b.run(&ctx).unwrap();
@@ -130,7 +68,7 @@ fn run_writes_matrices_with_sidecars() {
 #[test]
 fn errors_are_clear() {
     let dir = tempfile::tempdir().unwrap();
-    let ctx = context(dir.path());
+    let ctx = run_context(dir.path(), 1).unwrap();
     let mut b = SadBaseline::new(params()).unwrap();
     let e = b.run(&ctx).unwrap_err();
     assert_eq!(e.code, ErrorCode::MISSING_INPUT);

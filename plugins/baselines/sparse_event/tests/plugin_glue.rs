@@ -2,90 +2,15 @@
 //! eventlab-frames as the host does) → `Baseline::run` → matrices with sidecars and the run
 //! record in the output folder → `parse_results`.
 
-use std::path::Path;
-
 use eventlab_baseline_sparse_event::{SparseEventBaseline, SparseEventParams};
-use eventlab_core::{EventChunk, MatrixKind, MemorySource, ScoreMatrix, SensorSize, TimeUnit};
-use eventlab_events::{write_standard, EventFileMeta};
-use eventlab_frames::{build_frames_file, FrameParams};
-use eventlab_plugin_api::types::{MethodOutput, RunContext, TimeUnitName, TraverseInput};
+use eventlab_core::{MatrixKind, ScoreMatrix};
+use eventlab_plugin_api::types::{MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, ErrorCode};
-use rand::{Rng, SeedableRng};
+use eventlab_plugin_testkit::glue::{
+    block_rates, place_events, run_context, write_events, write_frames, SENSOR, WINDOW_US,
+};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-const SENSOR: SensorSize = SensorSize::new(64, 48);
-const WINDOW_US: i64 = 100_000;
-
-/// Events of a traverse that visits `rates.len()` places, one per 100 ms window.
-fn events(rates: &[Vec<f32>], rng: &mut ChaCha8Rng) -> EventChunk {
-    let mut ev = EventChunk::default();
-    for (i, r) in rates.iter().enumerate() {
-        let mut window: Vec<(i64, u16, u16, u8)> = Vec::new();
-        for (k, &rate) in r.iter().enumerate() {
-            let n = (rate + rng.gen_range(-1.0f32..1.0)).round().max(0.0) as usize;
-            for _ in 0..n {
-                let t = i as i64 * WINDOW_US + rng.gen_range(0..WINDOW_US);
-                window.push((t, (k % 64) as u16, (k / 64) as u16, rng.gen_range(0..2)));
-            }
-        }
-        if i == 0 {
-            window.push((0, 0, 0, 1));
-        }
-        window.sort_unstable();
-        for (t, x, y, p) in window {
-            ev.push(t, x, y, p);
-        }
-    }
-    ev
-}
-
-/// Per-pixel event rates of `places` places: 8x8-pixel blocks of random brightness.
-fn block_rates(rng: &mut ChaCha8Rng, places: usize) -> Vec<Vec<f32>> {
-    (0..places)
-        .map(|_| {
-            let blocks: Vec<f32> = (0..48).map(|_| rng.gen_range(0.0f32..3.0)).collect();
-            (0..SENSOR.pixels())
-                .map(|k| blocks[(k / 64 / 8) * 8 + (k % 64) / 8])
-                .collect()
-        })
-        .collect()
-}
-
-fn frames_file(ev: &EventChunk, dest: &Path) {
-    build_frames_file(
-        &mut || Ok(MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR))),
-        &FrameParams::time_window(100.0),
-        "test-source",
-        "test-key",
-        dest,
-    )
-    .unwrap();
-}
-
-fn context(dir: &Path, seed: u64) -> RunContext {
-    let traverse = |name: &str| TraverseInput {
-        sequence: name.into(),
-        events_path: dir.join(format!("{name}_events.h5")),
-        frames_path: dir.join(format!("{name}_frames.h5")),
-        time_unit: TimeUnitName::Us,
-        sensor: [SENSOR.width, SENSOR.height],
-    };
-    let output_dir = dir.join(format!("out{seed}"));
-    std::fs::create_dir_all(&output_dir).unwrap();
-    RunContext {
-        run_key: "test".into(),
-        dataset: "synthetic".into(),
-        reference: traverse("ref"),
-        query: traverse("qry"),
-        frame_params: serde_json::to_value(FrameParams::time_window(100.0)).unwrap(),
-        work_dir: dir.join("work"),
-        output_dir,
-        cache_dir: dir.join("cache"),
-        seed,
-        threads: 1,
-        extra: Default::default(),
-    }
-}
 
 fn params() -> SparseEventParams {
     let yaml = eventlab_baseline_sparse_event::DEFAULT_YAML
@@ -99,10 +24,18 @@ fn run_writes_matrices_sidecars_and_the_run_record() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let rates = block_rates(&mut rng, 25);
-    frames_file(&events(&rates, &mut rng), &dir.path().join("ref_frames.h5"));
-    frames_file(&events(&rates, &mut rng), &dir.path().join("qry_frames.h5"));
+    write_frames(
+        &place_events(&rates, &mut rng),
+        &dir.path().join("ref_frames.h5"),
+    )
+    .unwrap();
+    write_frames(
+        &place_events(&rates, &mut rng),
+        &dir.path().join("qry_frames.h5"),
+    )
+    .unwrap();
 
-    let ctx = context(dir.path(), 5);
+    let ctx = run_context(dir.path(), 5).unwrap();
     let mut b = SparseEventBaseline::new(params()).unwrap();
     b.format_data(&ctx).unwrap();
     b.run(&ctx).unwrap();
@@ -141,7 +74,7 @@ fn run_writes_matrices_sidecars_and_the_run_record() {
     b.cleanup(&ctx).unwrap();
 
     // Same seed, same bits; the explicit seed in the parameters wins over the run's.
-    let ctx2 = context(dir.path(), 6);
+    let ctx2 = run_context(dir.path(), 6).unwrap();
     let mut fixed = params();
     fixed.seed = Some(5);
     let mut b2 = SparseEventBaseline::new(fixed).unwrap();
@@ -157,7 +90,7 @@ fn run_writes_matrices_sidecars_and_the_run_record() {
 #[test]
 fn missing_inputs_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let ctx = context(dir.path(), 1);
+    let ctx = run_context(dir.path(), 1).unwrap();
     let mut b = SparseEventBaseline::new(params()).unwrap();
     let e = b.run(&ctx).unwrap_err();
     assert_eq!(e.code, ErrorCode::MISSING_INPUT);
@@ -173,23 +106,19 @@ fn missing_inputs_are_clear_errors() {
     let mut b = SparseEventBaseline::new(mf).unwrap();
     let rates = vec![vec![1.0f32; SENSOR.pixels()]; 3];
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    frames_file(&events(&rates, &mut rng), &dir.path().join("ref_frames.h5"));
-    frames_file(&events(&rates, &mut rng), &dir.path().join("qry_frames.h5"));
+    write_frames(
+        &place_events(&rates, &mut rng),
+        &dir.path().join("ref_frames.h5"),
+    )
+    .unwrap();
+    write_frames(
+        &place_events(&rates, &mut rng),
+        &dir.path().join("qry_frames.h5"),
+    )
+    .unwrap();
     let e = b.run(&ctx).unwrap_err();
     assert_eq!(e.code, ErrorCode::MISSING_INPUT);
     assert!(e.message().contains("ref_events.h5"), "{e}");
-}
-
-fn events_file(ev: &EventChunk, dest: &Path) {
-    let meta = EventFileMeta {
-        time_unit: TimeUnit::Us,
-        sensor: SENSOR,
-        camera: String::new(),
-        source_file: String::new(),
-        source_sha256: String::new(),
-    };
-    let mut src = MemorySource::new(ev.clone(), TimeUnit::Us, Some(SENSOR));
-    write_standard(&mut src, dest, &meta).unwrap();
 }
 
 #[test]
@@ -198,11 +127,11 @@ fn event_count_variant_declares_its_own_places() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let rates = block_rates(&mut rng, 25);
     for name in ["ref", "qry"] {
-        let ev = events(&rates, &mut rng);
-        frames_file(&ev, &dir.path().join(format!("{name}_frames.h5")));
-        events_file(&ev, &dir.path().join(format!("{name}_events.h5")));
+        let ev = place_events(&rates, &mut rng);
+        write_frames(&ev, &dir.path().join(format!("{name}_frames.h5"))).unwrap();
+        write_events(&ev, &dir.path().join(format!("{name}_events.h5"))).unwrap();
     }
-    let ctx = context(dir.path(), 5);
+    let ctx = run_context(dir.path(), 5).unwrap();
     let mut p = params();
     p.multiplier_factor = Some(3);
     let mut b = SparseEventBaseline::new(p.clone()).unwrap();
@@ -240,7 +169,7 @@ fn event_count_variant_declares_its_own_places() {
     assert_eq!(record["events_per_place"], 60);
 
     // Same seed, same bits.
-    let ctx2 = context(dir.path(), 5);
+    let ctx2 = run_context(dir.path(), 5).unwrap();
     let ctx2 = RunContext {
         output_dir: dir.path().join("again"),
         ..ctx2

@@ -14,6 +14,7 @@
 pub mod baseline;
 pub mod dataset;
 mod fixtures;
+pub mod glue;
 pub mod samples;
 pub mod stand_ins;
 
