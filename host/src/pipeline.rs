@@ -400,6 +400,7 @@ fn run_one(
     let results_root = cfg.results_path.clone();
     let mut dir = RunDir::create(&results_root, &identity).map_err(|e| err("results")(&e))?;
     let mut vpr = Vec::new();
+    let mut saved_places: Vec<(eventlab_plugin_api::types::MethodPlaces, String)> = Vec::new();
     let mut ordered = matrices.clone();
     ordered.sort_by_key(|m| !m.primary);
     // Place lookup by id, built once: matrices list thousands of ids.
@@ -438,8 +439,17 @@ fn run_one(
                 mp.check_covers(&sm.ref_place_ids, &sm.query_place_ids)
                     .map_err(|e| err("metrics")(&format!("matrix {}: {e}", m.path.display())))?;
                 method_by_id = [method_lookup(&mp.reference), method_lookup(&mp.query)];
-                let file = format!("places_{name}.json");
-                dir.add_json(&file, mp).map_err(|e| err("results")(&e))?;
+                // Matrices of one run usually share their places (raw and sequence-matched):
+                // the list is written once and every GT sidecar names that file.
+                let file = match saved_places.iter().find(|(p, _)| p == mp) {
+                    Some((_, f)) => f.clone(),
+                    None => {
+                        let f = format!("places_{name}.json");
+                        dir.add_json(&f, mp).map_err(|e| err("results")(&e))?;
+                        saved_places.push((mp.clone(), f.clone()));
+                        f
+                    }
+                };
                 (&method_by_id[0], &method_by_id[1], Some(file))
             }
         };

@@ -59,34 +59,42 @@ fn plugins_list_shows_missing_and_incompatible_entries() {
     assert!(t.contains("entry 4 (broken): missing source"), "{t}");
 }
 
-#[test]
-fn run_on_the_synthetic_dataset_writes_a_run_directory() {
-    let root = workspace_root();
-    let dir = tempfile::tempdir().unwrap();
-    let results = dir.path().join("results");
-    let cache = dir.path().join("cache");
+/// `eventlab run <args> --results <dir>/results` on the synthetic dataset with its data and
+/// caches inside `dir`; returns the output text and the run's `record.json`.
+fn run_synthetic(dir: &Path, args: &[&str]) -> (String, std::path::PathBuf) {
+    let results = dir.join("results");
+    let data = format!("data_path={}", dir.join("data").display());
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--results", results.to_str().unwrap(), "--set", &data]);
+    let cache = dir.join("cache");
     let out = run_eventlab(
-        &root,
-        &[
-            "run",
-            "sad",
-            "synthetic",
-            "day",
-            "night",
-            "--results",
-            results.to_str().unwrap(),
-            "--set",
-            &format!("data_path={}", dir.path().join("data").display()),
-            "--set",
-            "timewindows=[500]",
-        ],
+        &workspace_root(),
+        &all,
         &[("EVENTLAB_CACHE_DIR", cache.to_str().unwrap())],
     );
     let t = text(&out);
     assert!(out.status.success(), "{t}");
-    assert!(t.contains("R@1") && t.contains("PR-AUC"), "{t}");
     let record = find_file(&results, "record.json")
         .unwrap_or_else(|| panic!("no record.json under {}:\n{t}", results.display()));
+    (t, record)
+}
+
+#[test]
+fn run_on_the_synthetic_dataset_writes_a_run_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let (t, record) = run_synthetic(
+        dir.path(),
+        &[
+            "sad",
+            "synthetic",
+            "day",
+            "night",
+            "--set",
+            "timewindows=[500]",
+        ],
+    );
+    assert!(t.contains("R@1") && t.contains("PR-AUC"), "{t}");
     let rec: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
     assert_eq!(rec["baseline"], "sad");
@@ -104,34 +112,21 @@ fn event_count_sparse_event_scores_against_its_own_places() {
     // sparse_event with multiplier_factor slices the events itself and declares its places
     // (plugin-api 1.1); the host must build the ground truth from those spans. Were the
     // ids read as frame indices (1 s frames, other spans), day vs day2 would not score.
-    let root = workspace_root();
     let dir = tempfile::tempdir().unwrap();
-    let results = dir.path().join("results");
-    let cache = dir.path().join("cache");
-    let out = run_eventlab(
-        &root,
+    let (t, record) = run_synthetic(
+        dir.path(),
         &[
-            "run",
             "sparse_event",
             "synthetic",
             "day",
             "day2",
             "--json",
-            "--results",
-            results.to_str().unwrap(),
-            "--set",
-            &format!("data_path={}", dir.path().join("data").display()),
             "--set",
             "ground_truth_tolerance=25",
             "--set",
             "baselines.sparse_event.multiplier_factor=3",
         ],
-        &[("EVENTLAB_CACHE_DIR", cache.to_str().unwrap())],
     );
-    let t = text(&out);
-    assert!(out.status.success(), "{t}");
-    let record = find_file(&results, "record.json")
-        .unwrap_or_else(|| panic!("no record.json under {}:\n{t}", results.display()));
     let run_dir = record.parent().unwrap();
     let rec: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&record).unwrap()).unwrap();
@@ -146,11 +141,21 @@ fn event_count_sparse_event_scores_against_its_own_places() {
     let gt: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run_dir.join("gt_subset_seq.json")).unwrap())
             .unwrap();
-    assert_eq!(gt["params"]["places"], "places_subset_seq.json", "{gt}");
-    let places: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(run_dir.join("places_subset_seq.json")).unwrap(),
-    )
-    .unwrap();
+    // subset and subset_seq share the places: written once, named by both GT sidecars.
+    let places_file = gt["params"]["places"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
+    // The primary matrix is scored first, so the file carries its name.
+    assert_eq!(places_file, "places_subset_seq.json", "{gt}");
+    let raw_gt: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("gt_subset.json")).unwrap())
+            .unwrap();
+    assert_eq!(raw_gt["params"]["places"], places_file.as_str());
+    assert!(!run_dir.join("places_subset.json").exists());
+    let places: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join(&places_file)).unwrap())
+            .unwrap();
     let reference = places["reference"].as_array().unwrap();
     assert!(reference.len() > 20, "{} reference places", reference.len());
     assert_eq!(
