@@ -168,3 +168,27 @@ impl Pending {
         self.pos = end;
     }
 }
+
+/// Implements [`crate::FormatReader`] for a reader that feeds its events through an
+/// [`EventCheck`] in a field named `check`: the format, path and counts all come from that
+/// checker, so a reader cannot report a format other than the one its errors name.
+/// `impl_format_reader!(T)`, or `impl_format_reader!([R: Bound] T<R>)` for generic readers.
+macro_rules! impl_format_reader {
+    ([$($generics:tt)*] $reader:ty) => {
+        impl<$($generics)*> $crate::FormatReader for $reader {
+            fn format(&self) -> $crate::Format {
+                self.check.ctx.format
+            }
+            fn path(&self) -> &std::path::Path {
+                &self.check.ctx.path
+            }
+            fn stats(&self) -> &$crate::DecodeStats {
+                &self.check.stats
+            }
+        }
+    };
+    ($reader:ty) => {
+        $crate::check::impl_format_reader!([] $reader);
+    };
+}
+pub(crate) use impl_format_reader;

@@ -8,10 +8,10 @@
 //! Streaming: one line buffer, whatever `max` events fit per call; memory does not grow
 //! with the file.
 
-use crate::check::{DecodeStats, EventCheck};
+use crate::check::EventCheck;
 use crate::decimal::seconds_to_ns;
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, SensorSize, StreamInfo, TimeUnit};
 use std::fs::File;
 use std::io::{BufRead, BufReader};
@@ -199,17 +199,7 @@ impl<R: BufRead + Send> EventSource for EcdTextReader<R> {
     }
 }
 
-impl<R: BufRead + Send> FormatReader for EcdTextReader<R> {
-    fn format(&self) -> Format {
-        self.check.ctx.format
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!([R: BufRead + Send] EcdTextReader<R>);
 
 /// The label used in errors for a member of an archive.
 pub(crate) fn member_label(archive: &Path, member: &str) -> PathBuf {

@@ -8,9 +8,9 @@
 //! logical type gives the unit; plain integers use [`OpenOptions::time_unit`] (default µs).
 //! Null values are an error (an event without a coordinate is not an event).
 
-use crate::check::{DecodeStats, EventCheck};
+use crate::check::EventCheck;
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, StreamInfo, TimeUnit};
 use parquet::basic::{LogicalType, TimeUnit as PqUnit};
 use parquet::column::reader::{ColumnReader, ColumnReaderImpl};
@@ -326,14 +326,4 @@ fn row_path(path: std::path::PathBuf, row: u64) -> std::path::PathBuf {
     std::path::PathBuf::from(format!("{} (row {row})", path.display()))
 }
 
-impl FormatReader for ParquetReader {
-    fn format(&self) -> Format {
-        Format::Parquet
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!(ParquetReader);

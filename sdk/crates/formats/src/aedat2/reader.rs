@@ -24,9 +24,9 @@
 
 use super::address::{to_image, Address, Aedat2Layout};
 use super::header::{known_chip, read_header, Aedat2Header, KNOWN_CHIP_NAMES};
-use crate::check::{DecodeStats, EventCheck};
+use crate::check::EventCheck;
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, SensorSize, StreamInfo, TimeUnit};
 use std::fs::File;
 use std::io::{BufReader, Read, Seek};
@@ -267,14 +267,4 @@ impl EventSource for Aedat2Reader {
     }
 }
 
-impl FormatReader for Aedat2Reader {
-    fn format(&self) -> Format {
-        Format::Aedat2
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!(Aedat2Reader);

@@ -9,9 +9,9 @@
 
 use super::flatbuf::{u32_at, Table};
 use super::xml::{parse_streams, StreamDescription};
-use crate::check::{DecodeStats, EventCheck, Pending};
+use crate::check::{EventCheck, Pending};
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, SensorSize, StreamInfo, TimeUnit};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -298,14 +298,4 @@ impl EventSource for Aedat4Reader {
     }
 }
 
-impl FormatReader for Aedat4Reader {
-    fn format(&self) -> Format {
-        Format::Aedat4
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!(Aedat4Reader);

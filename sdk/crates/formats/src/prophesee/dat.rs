@@ -6,9 +6,9 @@
 //! a new epoch; smaller drops are real backwards steps and go through the time-order policy.
 
 use super::header::PropheseeHeader;
-use crate::check::{DecodeStats, EventCheck};
+use crate::check::EventCheck;
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, StreamInfo, TimeUnit};
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
@@ -143,14 +143,4 @@ impl EventSource for DatReader {
     }
 }
 
-impl FormatReader for DatReader {
-    fn format(&self) -> Format {
-        Format::Dat
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!(DatReader);

@@ -6,9 +6,9 @@
 use super::evt2::Evt2Decoder;
 use super::evt3::Evt3Decoder;
 use super::header::{PropheseeHeader, RawEncoding};
-use crate::check::{DecodeStats, EventCheck, Pending};
+use crate::check::{EventCheck, Pending};
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, StreamInfo, TimeUnit};
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
@@ -164,14 +164,4 @@ impl EventSource for RawReader {
     }
 }
 
-impl FormatReader for RawReader {
-    fn format(&self) -> Format {
-        self.check.ctx.format
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!(RawReader);

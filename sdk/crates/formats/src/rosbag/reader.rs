@@ -10,9 +10,9 @@ use super::chunk::read_chunk;
 use super::index::{BagConnection, BagIndex};
 use super::messages::{EventMessageType, MessageDecoder};
 use super::record::{op, slice_record};
-use crate::check::{DecodeStats, EventCheck, Pending};
+use crate::check::{EventCheck, Pending};
 use crate::error::Ctx;
-use crate::{Format, FormatError, FormatReader, OpenOptions};
+use crate::{Format, FormatError, OpenOptions};
 use eventlab_core::{EventChunk, EventSource, StreamInfo, TimeUnit};
 use std::fs::File;
 use std::path::Path;
@@ -235,14 +235,4 @@ impl EventSource for BagEventReader {
     }
 }
 
-impl FormatReader for BagEventReader {
-    fn format(&self) -> Format {
-        Format::RosBag
-    }
-    fn path(&self) -> &Path {
-        &self.check.ctx.path
-    }
-    fn stats(&self) -> &DecodeStats {
-        &self.check.stats
-    }
-}
+crate::check::impl_format_reader!(BagEventReader);
