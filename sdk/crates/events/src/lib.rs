@@ -20,6 +20,7 @@ mod codec;
 mod column;
 mod convert;
 mod detect;
+pub mod direct;
 pub mod error;
 mod filters;
 pub mod info;
@@ -31,6 +32,7 @@ pub mod reader;
 pub mod stream;
 pub mod writer;
 
+pub use direct::DirectColumns;
 pub use error::EventsError;
 pub use info::{info, info_from_source, info_with, EventFileInfo};
 pub use layout::{LayoutMapping, PolarityEncoding};

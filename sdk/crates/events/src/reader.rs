@@ -446,6 +446,52 @@ impl EventReader {
         Ok(())
     }
 
+    /// A handle that reads the events not handed out yet (from [`Self::position`] to the
+    /// end) by positioned reads from any thread, bypassing libhdf5's global lock (see
+    /// [`crate::direct`]); `None` when the columns are filtered (compressed), not placed
+    /// exactly, or served from memory. Reads through it equal the chunks `next_chunk` would
+    /// hand out, with this reader's streaming checks (on or off) and the same errors.
+    ///
+    /// The reader does not move: a caller that consumes the events through the handle
+    /// seeks the reader to its end ([`Self::seek_index`]) if it goes on using it.
+    pub fn direct_columns(&mut self) -> Option<crate::direct::DirectColumns> {
+        let Backing::File(cols) = &self.backing else {
+            return None;
+        };
+        let before_first = match self.last {
+            Some((i, t)) if i + 1 == self.pos => Some(t),
+            _ => None,
+        };
+        let spec = crate::direct::DirectSpec {
+            path: &self.path,
+            cols: [&cols.t, &cols.x, &cols.y, &cols.p],
+            scale: cols.scale,
+            polarity: cols.polarity,
+            check_sensor: self.sensor.filter(|_| self.stream_checks),
+            check_order: self.stream_checks,
+            before_first,
+            backwards_note: self
+                .backwards_steps
+                .map(|n| format!(", {n} backward steps in total"))
+                .unwrap_or_default(),
+            events: self.pos..self.len,
+        };
+        let direct = crate::direct::DirectColumns::new(spec, cols._file.userblock())?;
+        // Guard against any misplacement: the first and last events must read the same
+        // through libhdf5 and directly.
+        if self.pos < self.len {
+            for i in [self.pos, self.len - 1] {
+                let mut got = EventChunk::default();
+                direct.read(i..i + 1, &mut got).ok()?;
+                let want = self.read_range_checked_if(i..i + 1, None, false).ok()?;
+                if got != want {
+                    return None;
+                }
+            }
+        }
+        Some(direct)
+    }
+
     /// Reads events `range` (checked: coordinates inside the sensor, time order within the
     /// range).
     pub fn read_range(&mut self, range: Range<u64>) -> Result<EventChunk, EventsError> {

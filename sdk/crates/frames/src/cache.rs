@@ -115,7 +115,7 @@ impl FrameCache {
 
     /// The cached frames for `params` over the source that `open_source` opens, building them
     /// if there is no valid entry.
-    pub fn get_or_build_with<S: EventSource + Send>(
+    pub fn get_or_build_with<S: EventSource + Send + 'static>(
         &self,
         source_checksum: &str,
         params: &FrameParams,

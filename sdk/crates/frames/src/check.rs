@@ -42,24 +42,44 @@ pub(crate) fn check_values(
             .zip(&chunk.y)
             .position(|(&x, &y)| x >= w || y >= h)
             .unwrap_or(0);
-        return Err(FramesError::BadEvents(format!(
-            "event {} (t = {}) at ({}, {}) lies outside the {} sensor",
+        return Err(outside_sensor(
             base + i as u64,
             chunk.t[i],
-            chunk.x[i],
-            chunk.y[i],
-            sensor
-        )));
+            (chunk.x[i], chunk.y[i]),
+            sensor,
+        ));
     }
     if max_p > 1 {
         let i = chunk.p.iter().position(|&p| p > 1).unwrap_or(0);
-        return Err(FramesError::BadEvents(format!(
-            "event {} has polarity {}; polarities are 0 (OFF) or 1 (ON)",
-            base + i as u64,
-            chunk.p[i]
-        )));
+        return Err(bad_polarity(base + i as u64, chunk.p[i]));
     }
     Ok(())
+}
+
+/// Event `index` (at tick `t`) lies outside `sensor`.
+pub(crate) fn outside_sensor(
+    index: u64,
+    t: i64,
+    (x, y): (u16, u16),
+    sensor: SensorSize,
+) -> FramesError {
+    FramesError::BadEvents(format!(
+        "event {index} (t = {t}) at ({x}, {y}) lies outside the {sensor} sensor"
+    ))
+}
+
+/// Event `index` has polarity `p` (neither 0 nor 1).
+pub(crate) fn bad_polarity(index: u64, p: u8) -> FramesError {
+    FramesError::BadEvents(format!(
+        "event {index} has polarity {p}; polarities are 0 (OFF) or 1 (ON)"
+    ))
+}
+
+/// Event `index` (at tick `t`) comes after an event at the later tick `previous`.
+pub(crate) fn backwards(index: u64, t: i64, previous: i64) -> FramesError {
+    FramesError::BadEvents(format!(
+        "timestamps go backwards at event {index} (t = {t} after {previous})"
+    ))
 }
 
 /// Checks consecutive chunks of one stream.
@@ -80,6 +100,11 @@ impl ChunkChecker {
             events_seen: 0,
             last_t: None,
         }
+    }
+
+    /// Timestamp of the last accepted event.
+    pub(crate) fn last_t(&self) -> Option<i64> {
+        self.last_t
     }
 
     /// Accepts `chunk` (the stream's next one) or names its first offending event:
@@ -113,16 +138,12 @@ impl ChunkChecker {
                     bad
                 })
                 .unwrap_or(0);
-            return Err(FramesError::BadEvents(format!(
-                "timestamps go backwards at event {} (t = {} after {})",
-                base + i as u64,
-                chunk.t[i],
-                if i > 0 {
-                    chunk.t[i - 1]
-                } else {
-                    self.last_t.unwrap_or(0)
-                }
-            )));
+            let previous = if i > 0 {
+                chunk.t[i - 1]
+            } else {
+                self.last_t.unwrap_or(0)
+            };
+            return Err(backwards(base + i as u64, chunk.t[i], previous));
         }
         self.events_seen += chunk.len() as u64;
         self.last_t = chunk.t.last().copied();

@@ -58,6 +58,10 @@ impl FrameSink for Discard {
     fn frame(&mut self, _: eventlab_core::Place, _: u64, _: &[u32]) -> Result<(), FramesError> {
         Ok(())
     }
+
+    fn frame_u16(&mut self, _: eventlab_core::Place, _: u64, _: &[u16]) -> Result<(), FramesError> {
+        Ok(())
+    }
 }
 
 /// Mean events per complete window (and the window count) of one traverse.

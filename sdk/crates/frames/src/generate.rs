@@ -58,6 +58,21 @@ pub trait FrameSink {
     /// `channels * height * width` values, row-major, channel-major.
     fn frame(&mut self, place: Place, window_index: u64, counts: &[u32])
         -> Result<(), FramesError>;
+
+    /// The same call for a frame counted in 16 bits: the parallel generator
+    /// ([`crate::parallel`]) counts frames of at most 65,535 events in `u16`, which halves
+    /// the memory each frame passes through, and hands them over like this. The default
+    /// widens the counts and calls [`Self::frame`]; sinks that can take `u16` counts as
+    /// they are (the frames file stores them so) override it.
+    fn frame_u16(
+        &mut self,
+        place: Place,
+        window_index: u64,
+        counts: &[u16],
+    ) -> Result<(), FramesError> {
+        let wide: Vec<u32> = counts.iter().map(|&c| u32::from(c)).collect();
+        self.frame(place, window_index, &wide)
+    }
 }
 
 impl FrameSink for MemoryFrames {
@@ -69,6 +84,17 @@ impl FrameSink for MemoryFrames {
     ) -> Result<(), FramesError> {
         self.places.push(place);
         self.counts.extend_from_slice(counts);
+        Ok(())
+    }
+
+    fn frame_u16(
+        &mut self,
+        place: Place,
+        _window_index: u64,
+        counts: &[u16],
+    ) -> Result<(), FramesError> {
+        self.places.push(place);
+        self.counts.extend(counts.iter().map(|&c| u32::from(c)));
         Ok(())
     }
 }

@@ -69,6 +69,65 @@ pub(crate) fn cell_indices(
     cells_body(x, y, p, width, height, split, out)
 }
 
+/// [`cells_body`] for events not checked yet: also tells whether every event lies inside
+/// the sensor with polarity 0 or 1 (when it returns `false`, `out` holds garbage for the
+/// bad events and must not be used). The test is three compares per event in the same
+/// vector loop, so checking costs almost nothing beyond reading the columns once.
+#[inline(always)]
+fn checked_cells_body(
+    x: &[u16],
+    y: &[u16],
+    p: &[u8],
+    width: u32,
+    height: u32,
+    split: bool,
+    out: &mut [u32],
+) -> bool {
+    let mut bad = 0u32;
+    let channel_of = u32::from(split);
+    for (((c, &x), &y), &p) in out.iter_mut().zip(x).zip(y).zip(p) {
+        let (x, y, p) = (u32::from(x), u32::from(y), u32::from(p));
+        bad |= u32::from(x >= width) | u32::from(y >= height) | u32::from(p > 1);
+        *c = ((p & channel_of) * height + y) * width + x;
+    }
+    bad == 0
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn checked_cells_avx2(
+    x: &[u16],
+    y: &[u16],
+    p: &[u8],
+    width: u32,
+    height: u32,
+    split: bool,
+    out: &mut [u32],
+) -> bool {
+    checked_cells_body(x, y, p, width, height, split, out)
+}
+
+/// [`cell_indices`] for unchecked events: `false` when some event lies outside the
+/// `width` x `height` sensor or has a polarity other than 0 and 1 (then `out` must not be
+/// used). `y`, `p` and `out` are at least as long as `x`; `2 * width * height` fits in
+/// `u32`.
+pub(crate) fn checked_cell_indices(
+    x: &[u16],
+    y: &[u16],
+    p: &[u8],
+    width: u32,
+    height: u32,
+    split: bool,
+    out: &mut [u32],
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        return unsafe { checked_cells_avx2(x, y, p, width, height, split, out) };
+    }
+    checked_cells_body(x, y, p, width, height, split, out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,6 +150,37 @@ mod tests {
             let mut got = vec![0u32; 1000];
             cell_indices(&x, &y, &p, 346, 260, split, &mut got);
             assert_eq!(got, want);
+            let mut got = vec![0u32; 1000];
+            assert!(checked_cells_body(&x, &y, &p, 346, 260, split, &mut got));
+            assert_eq!(got, want);
+            let mut got = vec![0u32; 1000];
+            assert!(checked_cell_indices(&x, &y, &p, 346, 260, split, &mut got));
+            assert_eq!(got, want);
         }
+    }
+
+    #[test]
+    fn checked_versions_reject_every_kind_of_bad_event_anywhere_in_a_block() {
+        let n = 1000;
+        let mut out = vec![0u32; n];
+        for at in [0, 1, 31, 32, 500, n - 1] {
+            for bad in 0..3 {
+                let mut x = vec![345u16; n];
+                let mut y = vec![259u16; n];
+                let mut p = vec![1u8; n];
+                match bad {
+                    0 => x[at] = 346,
+                    1 => y[at] = 260,
+                    _ => p[at] = 2,
+                }
+                for split in [false, true] {
+                    assert!(!checked_cells_body(&x, &y, &p, 346, 260, split, &mut out));
+                    assert!(!checked_cell_indices(&x, &y, &p, 346, 260, split, &mut out));
+                }
+            }
+        }
+        let (x, y, p) = (vec![345u16; n], vec![259u16; n], vec![1u8; n]);
+        assert!(checked_cell_indices(&x, &y, &p, 346, 260, true, &mut out));
+        assert!(out.iter().all(|&c| c == 2 * 346 * 260 - 1));
     }
 }

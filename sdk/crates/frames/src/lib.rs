@@ -23,6 +23,7 @@ pub mod file;
 pub mod generate;
 pub mod hot_pixels;
 mod kernels;
+pub mod parallel;
 pub mod params;
 pub mod pipeline;
 pub mod subsample;
@@ -37,6 +38,7 @@ pub use generate::{
     FrameSink, GenerationStats,
 };
 pub use hot_pixels::HotPixelSet;
+pub use parallel::{generate_frames_parallel, generate_frames_parallel_with, ParallelOptions};
 pub use params::{
     FrameMode, FrameParams, HotPixelDetection, HotPixelParams, PolarityMode, StartOffset,
 };

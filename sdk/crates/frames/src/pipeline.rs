@@ -1,19 +1,23 @@
 //! One call from an event source to a finished frames file.
 //!
 //! Sources are opened through a closure because hot-pixel detection needs its own pass over
-//! the recording before the framing pass, and an [`EventSource`] is read once.
+//! the recording before the framing pass, and an [`EventSource`] is read once. An
+//! [`EventReader`] source is framed on every core where its file allows it
+//! ([`crate::parallel`]); any other source through the prefetching pipeline.
 
 use eventlab_core::EventSource;
+use eventlab_events::EventReader;
 use std::path::{Path, PathBuf};
 
 use crate::file::{FramesMeta, FramesWriter};
 use crate::generate::{generate_frames_prefetched, layout_for};
+use crate::parallel::generate_frames_parallel;
 use crate::hot_pixels::resolve_hot_pixels;
 use crate::{FrameParams, FramesError, GenerationStats};
 
 /// Generates the frames of the source that `open_source` opens and writes them to `dest`
 /// (atomically). `source_checksum` and `cache_key` are recorded in the file.
-pub fn build_frames_file<S: EventSource + Send>(
+pub fn build_frames_file<S: EventSource + Send + 'static>(
     open_source: &mut dyn FnMut() -> Result<S, FramesError>,
     params: &FrameParams,
     source_checksum: &str,
@@ -31,7 +35,11 @@ pub fn build_frames_file<S: EventSource + Send>(
         hot_pixels: hot.pixels(),
     };
     let mut writer = FramesWriter::create(dest, layout, meta)?;
-    let stats = generate_frames_prefetched(&mut source, params, hot, &mut writer)?;
+    let any: &mut dyn std::any::Any = &mut source;
+    let stats = match any.downcast_mut::<EventReader>() {
+        Some(reader) => generate_frames_parallel(reader, params, hot, &mut writer)?,
+        None => generate_frames_prefetched(&mut source, params, hot, &mut writer)?,
+    };
     let path = writer.finish(&stats)?;
     Ok((path, stats))
 }

@@ -34,6 +34,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::generate::{generate_frames_prefetched, FrameSink, DEFAULT_CHUNK_EVENTS};
+use crate::parallel::generate_frames_parallel;
 use crate::{build_frames_file, FrameParams, FramesError, HotPixelSet};
 
 /// The peer script, embedded so the benchmark runs from any installed binary.
@@ -128,6 +129,12 @@ struct CountingSink {
 
 impl FrameSink for CountingSink {
     fn frame(&mut self, place: Place, _: u64, counts: &[u32]) -> Result<(), FramesError> {
+        self.frames += 1;
+        self.touched = self.touched.wrapping_add(counts[0] as u64 + place.n_events);
+        Ok(())
+    }
+
+    fn frame_u16(&mut self, place: Place, _: u64, counts: &[u16]) -> Result<(), FramesError> {
         self.frames += 1;
         self.touched = self.touched.wrapping_add(counts[0] as u64 + place.n_events);
         Ok(())
@@ -369,6 +376,19 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
                 Ok(sink)
             })?;
+            report.rows.push(row(
+                "eventlab pipeline",
+                Some(m.seconds),
+                m.cpu_s,
+                m.rss,
+                Some(m.out.frames),
+                "one reads and checks time order, one checks values and counts".into(),
+            ));
+            let m = measure(opts.repeats, || {
+                let mut sink = CountingSink::default();
+                generate_frames_parallel(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
+                Ok(sink)
+            })?;
             let eventlab_frames = m.out.frames;
             report.rows.push(row(
                 "eventlab",
@@ -376,7 +396,11 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 m.cpu_s,
                 m.rss,
                 Some(m.out.frames),
-                format!("touch {}", m.out.touched % 10),
+                format!(
+                    "{} workers, each reading, checking and counting whole frames (touch {})",
+                    crate::ParallelOptions::default().workers,
+                    m.out.touched % 10
+                ),
             ));
 
             let out = opts.work_dir.join("bench-frames-out.h5");
@@ -406,7 +430,7 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 continue;
             };
             let mut check = ChecksumSink::default();
-            generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut check)?;
+            generate_frames_parallel(&mut open(&file)?, &params, hot.clone(), &mut check)?;
             let window_ticks = params.window_ticks(unit)?;
             for tool in ["numpy", "tonic"] {
                 let runs = if tool == "numpy" {

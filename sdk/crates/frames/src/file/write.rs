@@ -72,13 +72,13 @@ pub struct FramesWriter {
 
 /// Writes `counts` as `elem`-byte little-endian values, byte-shuffled (HDF5's shuffle
 /// filter: all first bytes, then all second bytes, ...), in one pass per byte plane.
-fn shuffled_bytes(counts: &[u32], elem: usize, out: &mut Vec<u8>) {
+fn shuffled_bytes<C: Copy + Into<u32>>(counts: &[C], elem: usize, out: &mut Vec<u8>) {
     let n = counts.len();
     out.clear();
     out.resize(n * elem, 0);
     for (j, plane) in out.chunks_exact_mut(n.max(1)).enumerate().take(elem) {
         for (o, &c) in plane.iter_mut().zip(counts) {
-            *o = (c >> (8 * j)) as u8;
+            *o = (c.into() >> (8 * j)) as u8;
         }
     }
 }
@@ -356,6 +356,27 @@ impl FrameSink for FramesWriter {
         if self.dtype == Dtype::U16 && counts.iter().copied().max().unwrap_or(0) > u16::MAX as u32 {
             self.upgrade_to_u32()?;
         }
+        self.push_frame(place, window_index, counts)
+    }
+
+    fn frame_u16(
+        &mut self,
+        place: Place,
+        window_index: u64,
+        counts: &[u16],
+    ) -> Result<(), FramesError> {
+        self.push_frame(place, window_index, counts)
+    }
+}
+
+impl FramesWriter {
+    /// Shuffles one frame into the pending batch (in the file's current dtype).
+    fn push_frame<C: Copy + Into<u32>>(
+        &mut self,
+        place: Place,
+        window_index: u64,
+        counts: &[C],
+    ) -> Result<(), FramesError> {
         let elem = if self.dtype == Dtype::U16 { 2 } else { 4 };
         let mut buf = self.spare.pop().unwrap_or_default();
         shuffled_bytes(counts, elem, &mut buf);
