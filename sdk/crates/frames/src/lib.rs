@@ -38,7 +38,9 @@ pub use generate::{
     FrameSink, GenerationStats,
 };
 pub use hot_pixels::HotPixelSet;
-pub use parallel::{generate_frames_parallel, generate_frames_parallel_with, ParallelOptions};
+pub use parallel::{
+    generate_frames_parallel, generate_frames_parallel_with, runs_in_parallel, ParallelOptions,
+};
 pub use params::{
     FrameMode, FrameParams, HotPixelDetection, HotPixelParams, PolarityMode, StartOffset,
 };

@@ -108,16 +108,7 @@ pub fn generate_frames_parallel_with(
     let layout = layout_for(reader.info(), params)?;
     // The sequential builder's validation of the parameters, the layout and the hot pixels.
     FrameBuilder::new(params, layout, hot.clone())?;
-    let count_with_hot = matches!(params.mode, FrameMode::EventCount { .. }) && !hot.is_empty();
-    let direct = if options.workers >= 2 && !count_with_hot {
-        reader.direct_columns()
-    } else {
-        None
-    };
-    let Some(direct) = direct.filter(|d| {
-        let r = d.events();
-        r.end - r.start >= options.min_events.max(1)
-    }) else {
+    let Some(direct) = parallel_columns(reader, params, &hot, options) else {
         return generate_frames_prefetched(reader, params, hot, sink);
     };
     let Some(plan) = Plan::new(&direct, params, layout, &hot)? else {
@@ -128,6 +119,35 @@ pub fn generate_frames_parallel_with(
         .seek_index(direct.events().end)
         .map_err(FramesError::source)?;
     Ok(stats)
+}
+
+/// Whether [`generate_frames_parallel_with`] would frame the rest of `reader` on several
+/// workers (it still falls back when every event lies before the start tick).
+pub fn runs_in_parallel(
+    reader: &mut EventReader,
+    params: &FrameParams,
+    hot: &HotPixelSet,
+    options: ParallelOptions,
+) -> bool {
+    parallel_columns(reader, params, hot, options).is_some()
+}
+
+/// The positioned-read handle the workers share, when this run can use them (see the
+/// module doc for what is not taken).
+fn parallel_columns(
+    reader: &mut EventReader,
+    params: &FrameParams,
+    hot: &HotPixelSet,
+    options: ParallelOptions,
+) -> Option<DirectColumns> {
+    let count_with_hot = matches!(params.mode, FrameMode::EventCount { .. }) && !hot.is_empty();
+    if options.workers < 2 || count_with_hot {
+        return None;
+    }
+    reader.direct_columns().filter(|d| {
+        let r = d.events();
+        r.end - r.start >= options.min_events.max(1)
+    })
 }
 
 /// How frames are delimited.

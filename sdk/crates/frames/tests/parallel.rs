@@ -1,0 +1,404 @@
+//! The parallel path (`generate_frames_parallel_with`) against the sequential builder on
+//! plain recordings of several HDF5 chunks: the same frames, places, window indices and
+//! statistics for every mode, and bad events named the same way; no hang when a worker or
+//! the sink fails.
+
+mod common;
+
+use common::random_stream;
+use eventlab_core::units::Quantity;
+use eventlab_core::{EventChunk, FrameAccess, MemoryFrames, Place, SensorSize, TimeUnit};
+use eventlab_events::{Compression, EventFileMeta, EventReader, StandardWriter, WriteOptions};
+use eventlab_frames::{
+    build_frames_file, generate_frames, generate_frames_parallel_with, runs_in_parallel,
+    FrameMode, FrameParams, FrameSink, FramesError, FramesFile, HotPixelParams, HotPixelSet,
+    ParallelOptions, PolarityMode, StartOffset,
+};
+use std::path::{Path, PathBuf};
+
+const SENSOR: SensorSize = SensorSize::new(16, 8);
+const HOT: [(u16, u16); 2] = [(3, 1), (15, 7)];
+
+/// Writes `ev` as a standard file without compression, `chunk` events per HDF5 chunk.
+fn write_plain(dir: &Path, name: &str, ev: &EventChunk, chunk: usize) -> PathBuf {
+    let path = dir.join(name);
+    let meta = EventFileMeta {
+        time_unit: TimeUnit::Us,
+        sensor: SENSOR,
+        camera: "test".into(),
+        source_file: String::new(),
+        source_sha256: String::new(),
+    };
+    let options = WriteOptions {
+        compression: Compression::None,
+        chunk_events: chunk,
+    };
+    let mut w = StandardWriter::create_with(&path, &meta, &options).unwrap();
+    w.append(ev).unwrap();
+    w.finish().unwrap();
+    path
+}
+
+fn open(path: &Path) -> EventReader {
+    let mut r = EventReader::open(path).unwrap();
+    r.set_stream_checks(false);
+    r
+}
+
+fn options(workers: usize) -> ParallelOptions {
+    ParallelOptions {
+        workers,
+        min_events: 1,
+    }
+}
+
+/// Records every call a sink gets, window index included.
+#[derive(Debug, Default, PartialEq)]
+struct Calls {
+    places: Vec<Place>,
+    window_index: Vec<u64>,
+    counts: Vec<u32>,
+    narrow_calls: usize,
+}
+
+impl FrameSink for Calls {
+    fn frame(&mut self, place: Place, k: u64, counts: &[u32]) -> Result<(), FramesError> {
+        self.places.push(place);
+        self.window_index.push(k);
+        self.counts.extend_from_slice(counts);
+        Ok(())
+    }
+
+    fn frame_u16(&mut self, place: Place, k: u64, counts: &[u16]) -> Result<(), FramesError> {
+        self.narrow_calls += 1;
+        self.places.push(place);
+        self.window_index.push(k);
+        self.counts.extend(counts.iter().map(|&c| u32::from(c)));
+        Ok(())
+    }
+}
+
+fn same_calls(got: &Calls, want: &Calls) -> bool {
+    got.places == want.places && got.window_index == want.window_index && got.counts == want.counts
+}
+
+#[test]
+fn parallel_equals_the_sequential_builder_in_every_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 300_000;
+    let ev = random_stream(11, n, SENSOR, &HOT);
+    // HDF5 chunks that are and are not multiples of the workers' reads.
+    let files = [
+        write_plain(dir.path(), "a.h5", &ev, 65_536),
+        write_plain(dir.path(), "b.h5", &ev, 100_003),
+    ];
+    let list = dir.path().join("hot.txt");
+    std::fs::write(&list, "3, 1\n15, 7\n").unwrap();
+    let modes = [
+        // Many empty windows in the silences.
+        FrameMode::TimeWindow { window_ms: 0.05 },
+        FrameMode::TimeWindow { window_ms: 1.0 },
+        // Frames of more than 65,535 events (counted in 32 bits) and of several reads.
+        FrameMode::TimeWindow { window_ms: 3000.0 },
+        FrameMode::EventCount {
+            events_per_frame: 999,
+        },
+        FrameMode::EventCount {
+            events_per_frame: 70_000,
+        },
+        // Longer than the stream: only the partial frame, nothing emitted.
+        FrameMode::EventCount {
+            events_per_frame: 400_000,
+        },
+    ];
+    let offsets = [
+        StartOffset::default(),
+        StartOffset::AfterFirstEvent(Quantity {
+            value: 2.5,
+            unit: TimeUnit::S,
+        }),
+        StartOffset::Absolute(Quantity {
+            value: 1.0,
+            unit: TimeUnit::S,
+        }),
+    ];
+    let settings = [
+        (PolarityMode::Split, false, 0.0),
+        (PolarityMode::Summed, false, 0.0),
+        (PolarityMode::Split, true, 0.0),
+        (PolarityMode::Summed, true, 0.004),
+        (PolarityMode::Split, false, 0.5),
+    ];
+    let (mut cases, mut empty, mut wide, mut narrow) = (0, 0, 0, 0);
+    for (fi, file) in files.iter().enumerate() {
+        for mode in modes {
+            for offset in offsets {
+                for (si, (polarity, hot, filter)) in settings.into_iter().enumerate() {
+                    if fi == 1 && (si > 0 || offset != StartOffset::default()) {
+                        continue; // the second file checks chunk placement; one setting will do
+                    }
+                    let params = FrameParams {
+                        mode,
+                        start_offset: offset,
+                        polarity,
+                        hot_pixels: HotPixelParams {
+                            list_file: hot.then(|| list.clone()),
+                            detect: None,
+                        },
+                        filter_places_sec: filter,
+                    };
+                    let hot_set = if hot {
+                        HotPixelSet::from_pixels(SENSOR, &HOT).unwrap()
+                    } else {
+                        HotPixelSet::empty(SENSOR)
+                    };
+                    let mut want = Calls::default();
+                    let want_stats =
+                        generate_frames(&mut open(file), &params, hot_set.clone(), &mut want)
+                            .unwrap();
+                    let counted_with_hot = hot && matches!(mode, FrameMode::EventCount { .. });
+                    for workers in [2, 3] {
+                        let mut reader = open(file);
+                        assert_eq!(
+                            runs_in_parallel(&mut reader, &params, &hot_set, options(workers)),
+                            !counted_with_hot,
+                            "{params:?}"
+                        );
+                        let mut got = Calls::default();
+                        let got_stats = generate_frames_parallel_with(
+                            &mut reader,
+                            &params,
+                            hot_set.clone(),
+                            &mut got,
+                            options(workers),
+                        )
+                        .unwrap();
+                        assert_eq!(got_stats, want_stats, "{params:?}, {workers} workers");
+                        assert!(
+                            same_calls(&got, &want),
+                            "frames differ for {params:?}, {workers} workers"
+                        );
+                        assert_eq!(reader.position(), reader.len());
+                        if !counted_with_hot {
+                            narrow += got.narrow_calls;
+                            wide += got.places.len() - got.narrow_calls;
+                        }
+                    }
+                    empty += want.places.iter().filter(|p| p.n_events == 0).count();
+                    cases += 1;
+                }
+            }
+        }
+    }
+    assert!(cases >= 90, "{cases}");
+    assert!(empty >= 100, "empty windows: {empty}");
+    assert!(wide >= 4, "frames counted in 32 bits: {wide}");
+    assert!(narrow >= 1000, "frames counted in 16 bits: {narrow}");
+}
+
+/// A pixel with more than 65,535 events in one frame: counted in 32 bits, stored as
+/// uint32, equal to the sequential frames.
+#[test]
+fn counts_above_65535_in_one_pixel_are_exact_and_stored_as_uint32() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut ev = EventChunk::default();
+    // Long enough for build_frames_file to take the parallel path with default options.
+    let n = eventlab_frames::parallel::MIN_PARALLEL_EVENTS as i64 + 1000;
+    for i in 0..n {
+        let (x, y) = if i % 5 == 0 { (2, 7) } else { (5, 5) };
+        ev.push(i, x, y, (i % 2) as u8);
+    }
+    let file = write_plain(dir.path(), "dense.h5", &ev, 1 << 18);
+    let params = FrameParams {
+        polarity: PolarityMode::Summed,
+        ..FrameParams::event_count(150_000)
+    };
+    let mut want = MemoryFrames {
+        sensor: SENSOR,
+        channels: 1,
+        places: vec![],
+        counts: vec![],
+    };
+    generate_frames(&mut open(&file), &params, HotPixelSet::empty(SENSOR), &mut want).unwrap();
+    assert!(want.counts.iter().any(|&c| c > 65_535));
+    let mut reader = open(&file);
+    assert!(runs_in_parallel(
+        &mut reader,
+        &params,
+        &HotPixelSet::empty(SENSOR),
+        ParallelOptions::default()
+    ) || ParallelOptions::default().workers < 2);
+    let out = dir.path().join("frames.h5");
+    let (path, _) = build_frames_file(&mut || Ok(open(&file)), &params, "x", "", &out).unwrap();
+    let mut frames = FramesFile::open(&path).unwrap();
+    assert_eq!(frames.dtype(), "uint32");
+    assert_eq!(frames.places(), want.places);
+    let mut got = Vec::new();
+    for i in 0..want.places.len() {
+        let mut one = Vec::new();
+        frames.read_frame(i, &mut one).unwrap();
+        got.extend(one);
+    }
+    assert!(got == want.counts);
+}
+
+/// Byte offset in the (unfiltered) file of event `index` of dataset `name`.
+fn byte_offset(path: &Path, name: &str, index: u64) -> u64 {
+    let file = hdf5::File::open(path).unwrap();
+    let ds = file.dataset(name).unwrap();
+    let size = ds.dtype().unwrap().size() as u64;
+    let chunk = ds.chunk().unwrap()[0] as u64;
+    let info = (0..ds.num_chunks().unwrap())
+        .map(|i| ds.chunk_info(i).unwrap())
+        .find(|c| c.offset[0] == index / chunk * chunk)
+        .unwrap();
+    info.addr + (index % chunk) * size
+}
+
+fn patch(path: &Path, at: u64, bytes: &[u8]) {
+    use std::os::unix::fs::FileExt;
+    let f = std::fs::OpenOptions::new().write(true).open(path).unwrap();
+    f.write_all_at(bytes, at).unwrap();
+}
+
+/// Bad events written into the file itself (at a chunk's first event, deep inside one,
+/// near the end, before the start tick) give the same error, naming the same event, on
+/// both paths, in both modes.
+#[test]
+fn bad_events_are_named_like_the_sequential_builder_names_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 200_000;
+    let good = random_stream(5, n, SENSOR, &[]);
+    let chunk = 65_536;
+    type Spoil = fn(&Path, &EventChunk, usize);
+    let backwards: Spoil = |f, e, i| {
+        let at = byte_offset(f, "/events/t", i as u64);
+        patch(f, at, &(e.t[i - 1] - 1).to_le_bytes());
+    };
+    let cases: [(usize, Spoil, &str); 6] = [
+        (chunk * 2, backwards, "backwards at event"),
+        (chunk * 2 + 4321, backwards, "backwards at event"),
+        (n - 1, backwards, "backwards at event"),
+        (
+            n - 7,
+            |f, _, i| patch(f, byte_offset(f, "/events/p", i as u64), &[2]),
+            "polarity",
+        ),
+        (
+            12_345,
+            |f, _, i| patch(f, byte_offset(f, "/events/y", i as u64), &8u16.to_le_bytes()),
+            "outside the 16x8 sensor",
+        ),
+        (
+            3,
+            |f, _, i| patch(f, byte_offset(f, "/events/x", i as u64), &99u16.to_le_bytes()),
+            "outside the 16x8 sensor",
+        ),
+    ];
+    let late_start = FrameParams {
+        start_offset: StartOffset::AfterFirstEvent(Quantity {
+            value: 0.5,
+            unit: TimeUnit::S,
+        }),
+        ..FrameParams::time_window(2.0)
+    };
+    for (ci, (index, spoil, what)) in cases.into_iter().enumerate() {
+        let file = write_plain(dir.path(), &format!("bad{ci}.h5"), &good, chunk);
+        spoil(&file, &good, index);
+        let all_params = [
+            FrameParams::event_count(5000),
+            FrameParams::time_window(0.5),
+            late_start.clone(),
+        ];
+        for params in all_params {
+            let single = generate_frames(
+                &mut open(&file),
+                &params,
+                HotPixelSet::empty(SENSOR),
+                &mut Calls::default(),
+            )
+            .unwrap_err();
+            let parallel = generate_frames_parallel_with(
+                &mut open(&file),
+                &params,
+                HotPixelSet::empty(SENSOR),
+                &mut Calls::default(),
+                options(2),
+            )
+            .unwrap_err();
+            let msg = parallel.to_string();
+            assert_eq!(msg, single.to_string(), "{params:?}");
+            assert!(msg.contains(what), "{msg}");
+            let named = [format!("event {index} "), format!("[{index}]")];
+            assert!(named.iter().any(|n| msg.contains(n)), "{msg}");
+        }
+    }
+}
+
+/// A sink that fails, or panics, at frame 40.
+struct Failing {
+    seen: usize,
+    panic: bool,
+}
+
+impl FrameSink for Failing {
+    fn frame(&mut self, _: Place, _: u64, _: &[u32]) -> Result<(), FramesError> {
+        self.seen += 1;
+        if self.seen == 40 {
+            if self.panic {
+                panic!("sink panics on purpose");
+            }
+            return Err(FramesError::InvalidParams("the sink is full".into()));
+        }
+        Ok(())
+    }
+
+    fn frame_u16(&mut self, p: Place, k: u64, _: &[u16]) -> Result<(), FramesError> {
+        self.frame(p, k, &[])
+    }
+}
+
+/// The sink's error ends the run with that error, and a panicking sink neither hangs the
+/// other workers nor goes unnoticed.
+#[test]
+fn a_failing_or_panicking_sink_stops_every_worker() {
+    let dir = tempfile::tempdir().unwrap();
+    let ev = random_stream(9, 100_000, SENSOR, &[]);
+    let file = write_plain(dir.path(), "s.h5", &ev, 65_536);
+    for params in [FrameParams::time_window(1.0), FrameParams::event_count(500)] {
+        let mut sink = Failing {
+            seen: 0,
+            panic: false,
+        };
+        let e = generate_frames_parallel_with(
+            &mut open(&file),
+            &params,
+            HotPixelSet::empty(SENSOR),
+            &mut sink,
+            options(3),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("the sink is full"), "{e}");
+        assert_eq!(sink.seen, 40, "frames after the failure were given");
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut sink = Failing {
+                seen: 0,
+                panic: true,
+            };
+            generate_frames_parallel_with(
+                &mut open(&file),
+                &params,
+                HotPixelSet::empty(SENSOR),
+                &mut sink,
+                options(3),
+            )
+        }));
+        match outcome {
+            Err(_) => {} // the panic reached the caller (it happened on the calling thread)
+            Ok(r) => {
+                let e = r.unwrap_err();
+                assert!(e.to_string().contains("panicked"), "{e}");
+            }
+        }
+    }
+}
