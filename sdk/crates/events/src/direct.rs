@@ -259,9 +259,19 @@ impl DirectColumns {
     ) -> Result<(), EventsError> {
         self.check_inside(&range)?;
         let (path, file, base) = (&self.path, &self.file, range.start);
-        let dx = self.cols[1].read(file, path, range.clone(), Some(ColumnData::U16(std::mem::take(x))))?;
+        let dx = self.cols[1].read(
+            file,
+            path,
+            range.clone(),
+            Some(ColumnData::U16(std::mem::take(x))),
+        )?;
         *x = convert::to_coord(dx, &self.ctx(1, base))?;
-        let dy = self.cols[2].read(file, path, range.clone(), Some(ColumnData::U16(std::mem::take(y))))?;
+        let dy = self.cols[2].read(
+            file,
+            path,
+            range.clone(),
+            Some(ColumnData::U16(std::mem::take(y))),
+        )?;
         *y = convert::to_coord(dy, &self.ctx(2, base))?;
         let dp = self.cols[3].read(file, path, range, Some(ColumnData::U8(std::mem::take(p))))?;
         *p = convert::to_polarity(dp, self.polarity, &self.ctx(3, base))?;

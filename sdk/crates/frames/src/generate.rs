@@ -7,7 +7,9 @@
 //! are a contiguous run found by binary search, and the inner loop is a bare scatter-add
 //! without per-event division or branching; hot pixels are zeroed once per frame instead of
 //! being tested per event (time windows). Reading can run on its own thread
-//! ([`generate_frames_prefetched`]) so decompression overlaps counting.
+//! ([`generate_frames_prefetched`]) so decompression overlaps counting; plain files read
+//! by eventlab's reader are framed on every core instead ([`crate::parallel`], which gives
+//! the same frames).
 //!
 //! The exact semantics (start tick, windows, partial frames, empty windows, hot pixels,
 //! subsampling) are documented in [`crate::params`] and [`crate::subsample`].

@@ -22,7 +22,7 @@
 //!   places (ids after place subsampling, which is decided in that order), same window
 //!   indices. The statistics are the same too.
 //! - Checks: every event's coordinates and polarity are tested in the counting loop
-//!   ([`kernels::checked_cell_indices`]), and every adjacent pair of timestamps once (a
+//!   (`kernels::checked_cell_indices`), and every adjacent pair of timestamps once (a
 //!   worker gets the timestamp before its first event with its claim). When events are
 //!   bad, the error returned is that of the earliest frame with a bad event, naming the
 //!   same event and in the same words as the sequential builder.
@@ -40,8 +40,7 @@ use eventlab_events::{DirectColumns, EventReader};
 
 use crate::check::{self, ChunkChecker};
 use crate::generate::{
-    generate_frames_prefetched, layout_for, FrameBuilder, FrameLayout, FrameSink,
-    GenerationStats,
+    generate_frames_prefetched, layout_for, FrameBuilder, FrameLayout, FrameSink, GenerationStats,
 };
 use crate::kernels;
 use crate::params::{FrameMode, FrameParams, PolarityMode};
@@ -57,7 +56,8 @@ pub const MIN_PARALLEL_EVENTS: u64 = 1 << 20;
 const MAX_WORKERS: usize = 4;
 
 /// Events per positioned read (the values of one read stay in the worker's L2 cache).
-const PIECE: u64 = 1 << 16;
+pub const READ_EVENTS: u64 = 1 << 16;
+const PIECE: u64 = READ_EVENTS;
 
 /// Events per block of the counting loop (their cell indices stay in L1).
 const COUNT_BLOCK: usize = 4096;
@@ -369,10 +369,7 @@ impl Shared<'_, '_> {
             if chain.ended {
                 return None;
             }
-            chain = self
-                .chain_cv
-                .wait(chain)
-                .unwrap_or_else(|p| p.into_inner());
+            chain = self.chain_cv.wait(chain).unwrap_or_else(|p| p.into_inner());
         }
     }
 
@@ -566,7 +563,9 @@ impl Worker {
         if j == start.index {
             // No event in window k: windows k .. (the window of the next event) are empty.
             let t = self.t.first().copied().unwrap_or(end_k);
-            let next_k = u64::try_from((t - plan.start) / w).unwrap_or(k + 1).max(k + 1);
+            let next_k = u64::try_from((t - plan.start) / w)
+                .unwrap_or(k + 1)
+                .max(k + 1);
             sh.publish(next_k, Some(start));
             for e in k..next_k {
                 let place = Place {
@@ -615,16 +614,15 @@ impl Worker {
         let plan = sh.plan;
         let mut pos = start.index;
         let mut prev = start.prev_t;
-        let mut len = (self.expect + self.expect / 8 + 64).min(PIECE);
+        // The first read is this worker's last window plus a little: whatever lies past the
+        // window's end is read again by the next worker, so a generous guess costs reads; a
+        // short one costs a second, smaller read.
+        let mut len = (self.expect + self.expect / 32 + 64).min(PIECE);
         let mut first_piece = true;
         let mut piece = Vec::new();
         while pos < plan.end {
             let hi = (pos + len).min(plan.end);
-            let buf = if first_piece {
-                &mut self.t
-            } else {
-                &mut piece
-            };
+            let buf = if first_piece { &mut self.t } else { &mut piece };
             sh.direct
                 .read_times(pos..hi, buf)
                 .map_err(FramesError::source)?;
@@ -647,7 +645,7 @@ impl Worker {
             }
             prev = buf.last().copied().or(prev);
             pos = hi;
-            len = PIECE;
+            len = (self.expect / 4).clamp(1024, PIECE);
             first_piece = false;
         }
         Ok(None)
@@ -829,5 +827,7 @@ fn ordered_prefix(prev: Option<i64>, t: &[i64]) -> usize {
     if eventlab_events::checks::is_sorted(t) {
         return t.len();
     }
-    t.windows(2).position(|w| w[1] < w[0]).map_or(t.len(), |i| i + 1)
+    t.windows(2)
+        .position(|w| w[1] < w[0])
+        .map_or(t.len(), |i| i + 1)
 }

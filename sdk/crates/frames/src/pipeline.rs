@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use crate::file::{FramesMeta, FramesWriter};
 use crate::generate::{generate_frames_prefetched, layout_for};
-use crate::parallel::generate_frames_parallel;
 use crate::hot_pixels::resolve_hot_pixels;
+use crate::parallel::generate_frames_parallel;
 use crate::{FrameParams, FramesError, GenerationStats};
 
 /// Generates the frames of the source that `open_source` opens and writes them to `dest`

@@ -10,9 +10,9 @@ use eventlab_core::units::Quantity;
 use eventlab_core::{EventChunk, FrameAccess, MemoryFrames, Place, SensorSize, TimeUnit};
 use eventlab_events::{Compression, EventFileMeta, EventReader, StandardWriter, WriteOptions};
 use eventlab_frames::{
-    build_frames_file, generate_frames, generate_frames_parallel_with, runs_in_parallel,
-    FrameMode, FrameParams, FrameSink, FramesError, FramesFile, HotPixelParams, HotPixelSet,
-    ParallelOptions, PolarityMode, StartOffset,
+    build_frames_file, generate_frames, generate_frames_parallel_with, runs_in_parallel, FrameMode,
+    FrameParams, FrameSink, FramesError, FramesFile, HotPixelParams, HotPixelSet, ParallelOptions,
+    PolarityMode, StartOffset,
 };
 use std::path::{Path, PathBuf};
 
@@ -219,15 +219,23 @@ fn counts_above_65535_in_one_pixel_are_exact_and_stored_as_uint32() {
         places: vec![],
         counts: vec![],
     };
-    generate_frames(&mut open(&file), &params, HotPixelSet::empty(SENSOR), &mut want).unwrap();
+    generate_frames(
+        &mut open(&file),
+        &params,
+        HotPixelSet::empty(SENSOR),
+        &mut want,
+    )
+    .unwrap();
     assert!(want.counts.iter().any(|&c| c > 65_535));
     let mut reader = open(&file);
-    assert!(runs_in_parallel(
-        &mut reader,
-        &params,
-        &HotPixelSet::empty(SENSOR),
-        ParallelOptions::default()
-    ) || ParallelOptions::default().workers < 2);
+    assert!(
+        runs_in_parallel(
+            &mut reader,
+            &params,
+            &HotPixelSet::empty(SENSOR),
+            ParallelOptions::default()
+        ) || ParallelOptions::default().workers < 2
+    );
     let out = dir.path().join("frames.h5");
     let (path, _) = build_frames_file(&mut || Ok(open(&file)), &params, "x", "", &out).unwrap();
     let mut frames = FramesFile::open(&path).unwrap();
@@ -286,12 +294,24 @@ fn bad_events_are_named_like_the_sequential_builder_names_them() {
         ),
         (
             12_345,
-            |f, _, i| patch(f, byte_offset(f, "/events/y", i as u64), &8u16.to_le_bytes()),
+            |f, _, i| {
+                patch(
+                    f,
+                    byte_offset(f, "/events/y", i as u64),
+                    &8u16.to_le_bytes(),
+                )
+            },
             "outside the 16x8 sensor",
         ),
         (
             3,
-            |f, _, i| patch(f, byte_offset(f, "/events/x", i as u64), &99u16.to_le_bytes()),
+            |f, _, i| {
+                patch(
+                    f,
+                    byte_offset(f, "/events/x", i as u64),
+                    &99u16.to_le_bytes(),
+                )
+            },
             "outside the 16x8 sensor",
         ),
     ];

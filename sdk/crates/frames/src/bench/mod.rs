@@ -7,11 +7,19 @@
 //!   (`eventlab_events::EventReader`, the one every consumer uses), in the same chunk size,
 //!   with its streaming checks off, without framing — no framing over this reader can
 //!   beat it;
+//! - **floor, pread** (plain files): the same events read by the positioned reads the
+//!   parallel workers make, on one thread; the goal's floor is the faster of the two
+//!   single-thread reads;
+//! - **floor, pread x2** (plain files): the same on two threads, each reading half, shown
+//!   for scale: what reading alone costs when it, too, uses both cores;
 //! - **read + checks**: the same read with the reader's checks on (sensor bounds, time
 //!   order), what any consumer that needs checked events pays;
-//! - **eventlab**: frames generated in memory (read and checked on one thread, counted on
-//!   another), reading as the frames cache does (the reader's checks off, the builder's
-//!   own checks on, so each event is checked once);
+//! - **eventlab pipeline**: frames generated in memory by [`generate_frames_prefetched`]
+//!   (one thread reads and checks time order, another checks values and counts), the
+//!   path for compressed files and for sources other than eventlab's reader;
+//! - **eventlab**: frames generated in memory as the frames cache generates them
+//!   ([`generate_frames_parallel`]: on plain files every worker reads, checks and counts
+//!   whole frames; compressed files go through the pipeline), each event checked once;
 //! - **eventlab → file**: the same, plus writing the frames HDF5 (compressed);
 //! - **numpy**: `bench/numpy_frames.py`, the best honest numpy version (h5py reads the
 //!   columns, one `np.bincount` per group of frames), checked to produce the same frames
@@ -236,6 +244,46 @@ fn read_all<S: EventSource>(mut r: S) -> Result<u64, FramesError> {
     Ok(n)
 }
 
+/// Reads every event of a plain file through `DirectColumns` (positioned reads of
+/// [`crate::parallel::READ_EVENTS`] events), the events split into `threads` contiguous
+/// shares read at once.
+fn read_all_direct(path: &Path, threads: usize) -> Result<u64, FramesError> {
+    let direct = open(path)?.direct_columns().ok_or_else(|| {
+        FramesError::InvalidParams(format!("{}: not a plain file", path.display()))
+    })?;
+    let all = direct.events();
+    let share = (all.end - all.start).div_ceil(threads.max(1) as u64);
+    let read_share = |lo: u64| -> Result<u64, FramesError> {
+        let hi = lo.saturating_add(share).min(all.end);
+        let mut chunk = EventChunk::default();
+        let mut at = lo;
+        while at < hi {
+            let to = (at + crate::parallel::READ_EVENTS).min(hi);
+            direct
+                .read_times(at..to, &mut chunk.t)
+                .and_then(|()| direct.read_values(at..to, &mut chunk.x, &mut chunk.y, &mut chunk.p))
+                .map_err(FramesError::source)?;
+            at = to;
+        }
+        Ok(hi.saturating_sub(lo))
+    };
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads.max(1) as u64)
+            .map(|i| {
+                let read_share = &read_share;
+                scope.spawn(move || read_share(all.start + i * share))
+            })
+            .collect();
+        let mut n = 0;
+        for h in handles {
+            n += h
+                .join()
+                .map_err(|_| FramesError::BadEvents("a reading thread panicked".into()))??;
+        }
+        Ok(n)
+    })
+}
+
 #[derive(serde::Deserialize)]
 struct PeerOutput {
     #[serde(default)]
@@ -358,6 +406,28 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 None,
                 format!("{} events read + decompressed (EventReader)", m.out),
             ));
+            if open(&file)?.direct_columns().is_some() {
+                for threads in [1, 2] {
+                    let m = measure(opts.repeats, || read_all_direct(&file, threads))?;
+                    report.rows.push(row(
+                        if threads == 1 {
+                            "floor, pread"
+                        } else {
+                            "floor, pread x2"
+                        },
+                        Some(m.seconds),
+                        m.cpu_s,
+                        m.rss,
+                        None,
+                        format!(
+                            "{} events by positioned reads of {} events, as the parallel \
+                             workers read them, on {threads} thread(s)",
+                            m.out,
+                            crate::parallel::READ_EVENTS
+                        ),
+                    ));
+                }
+            }
             let m = measure(opts.repeats, || {
                 read_all(EventReader::open(&file).map_err(FramesError::source)?)
             })?;
@@ -559,10 +629,15 @@ impl fmt::Display for BenchReport {
         }
         writeln!(f, "\ngoals (x eventlab = tool time / eventlab time):")?;
         for (file, mode) in &groups {
-            let (Some(e), floor) = (
-                self.seconds(file, mode, "eventlab"),
+            // The floor is the faster of the two single-thread reads.
+            let floor = [
                 self.seconds(file, mode, "floor"),
-            ) else {
+                self.seconds(file, mode, "floor, pread"),
+            ]
+            .into_iter()
+            .flatten()
+            .reduce(f64::min);
+            let Some(e) = self.seconds(file, mode, "eventlab") else {
                 continue;
             };
             let numpy = self.seconds(file, mode, "numpy");
@@ -586,6 +661,13 @@ impl fmt::Display for BenchReport {
                 })
                 .unwrap_or_default();
             writeln!(f, "  [{file}, {mode}] {np}; {fl}")?;
+            if let Some(two) = self.seconds(file, mode, "floor, pread x2") {
+                writeln!(
+                    f,
+                    "      for scale: reading alone on 2 threads takes {:.2}x eventlab's time",
+                    two / e
+                )?;
+            }
             if let (Some(ce), Some(cf), Some(cn)) = (
                 self.cpu(file, mode, "eventlab"),
                 self.cpu(file, mode, "floor"),
