@@ -352,6 +352,11 @@ impl EventReader {
         self.stream_checks = on;
     }
 
+    /// Whether streamed chunks are checked (see [`Self::set_stream_checks`]; on by default).
+    pub fn stream_checks(&self) -> bool {
+        self.stream_checks
+    }
+
     /// Index of the next event `next_chunk` hands out.
     pub fn position(&self) -> u64 {
         self.pos

@@ -16,7 +16,7 @@
 
 use eventlab_core::{EventChunk, EventSource, MemoryFrames, Place, SensorSize, TimeUnit};
 
-use crate::check::{self, ChunkChecker};
+use crate::check::{self, ChunkChecker, Fault};
 use crate::hot_pixels::HotPixelSet;
 use crate::kernels;
 use crate::params::{FrameMode, FrameParams, PolarityMode};
@@ -164,31 +164,7 @@ impl FrameBuilder {
         layout: FrameLayout,
         hot: HotPixelSet,
     ) -> Result<Self, FramesError> {
-        params.validate()?;
-        if layout.channels != params.polarity.channels() {
-            return Err(FramesError::InvalidParams(format!(
-                "layout has {} channels but polarity {:?} needs {}",
-                layout.channels,
-                params.polarity,
-                params.polarity.channels()
-            )));
-        }
-        if u32::try_from(layout.frame_len()).is_err() {
-            return Err(FramesError::InvalidParams(format!(
-                "a {} sensor with {} channels has {} cells per frame, more than frames \
-                 support (2^32 - 1)",
-                layout.sensor,
-                layout.channels,
-                layout.frame_len()
-            )));
-        }
-        if hot.sensor() != layout.sensor {
-            return Err(FramesError::InvalidParams(format!(
-                "hot pixels are for a {} sensor, the stream is {}",
-                hot.sensor(),
-                layout.sensor
-            )));
-        }
+        validate(params, layout, &hot)?;
         let mode = match params.mode {
             FrameMode::TimeWindow { .. } => {
                 let w = params.window_ticks(layout.time_unit)?.unwrap_or(1);
@@ -347,7 +323,7 @@ impl FrameBuilder {
                 let t = chunk.t[i];
                 if t >= end {
                     let start = self.start.unwrap_or(0);
-                    let target = ((t - start) / w) as u64;
+                    let target = (t.saturating_sub(start) / w) as u64;
                     let mut k = k;
                     while k < target {
                         self.close_window(sink)?;
@@ -495,6 +471,41 @@ impl FrameBuilder {
     }
 }
 
+/// The checks every generator makes before reading an event: the parameters, the layout
+/// they are used with, and the hot pixels' sensor.
+pub(crate) fn validate(
+    params: &FrameParams,
+    layout: FrameLayout,
+    hot: &HotPixelSet,
+) -> Result<(), FramesError> {
+    params.validate()?;
+    if layout.channels != params.polarity.channels() {
+        return Err(FramesError::InvalidParams(format!(
+            "layout has {} channels but polarity {:?} needs {}",
+            layout.channels,
+            params.polarity,
+            params.polarity.channels()
+        )));
+    }
+    if u32::try_from(layout.frame_len()).is_err() {
+        return Err(FramesError::InvalidParams(format!(
+            "a {} sensor with {} channels has {} cells per frame, more than frames \
+             support (2^32 - 1)",
+            layout.sensor,
+            layout.channels,
+            layout.frame_len()
+        )));
+    }
+    if hot.sensor() != layout.sensor {
+        return Err(FramesError::InvalidParams(format!(
+            "hot pixels are for a {} sensor, the stream is {}",
+            hot.sensor(),
+            layout.sensor
+        )));
+    }
+    Ok(())
+}
+
 /// The layout for `params` on a stream that declares `info`.
 pub fn layout_for(
     info: &eventlab_core::StreamInfo,
@@ -542,14 +553,16 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
 ) -> Result<GenerationStats, FramesError> {
     let layout = layout_for(source.info(), params)?;
     let mut builder = FrameBuilder::new(params, layout, hot)?;
-    let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<EventChunk>(2);
+    // Each full chunk travels with the reader thread's verdict on its time order.
+    let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<(EventChunk, Option<Fault>)>(2);
     let (empty_tx, empty_rx) = std::sync::mpsc::channel::<EventChunk>();
     for _ in 0..3 {
         let _ = empty_tx.send(EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS));
     }
     std::thread::scope(|scope| {
         // Time order is checked on the reader thread, on the `t` it just read; values on
-        // this thread, on the x, y, p it reads to count (see `crate::check`).
+        // this thread, on the x, y, p it reads to count (see `crate::check`); the earlier
+        // fault of the two is reported.
         let mut checker = ChunkChecker::new(layout.sensor);
         let reader = scope.spawn(move || -> Result<(), FramesError> {
             while let Ok(mut chunk) = empty_rx.recv() {
@@ -559,16 +572,22 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
                 {
                     return Ok(());
                 }
-                checker.check_order(&chunk)?;
-                if full_tx.send(chunk).is_err() {
-                    return Ok(()); // the consumer stopped (it failed); its error wins
+                let order = checker.check_order(&chunk).err();
+                let stop = order.is_some();
+                if full_tx.send((chunk, order)).is_err() || stop {
+                    return Ok(()); // the consumer stopped (it failed), or will: its error wins
                 }
             }
             Ok(())
         });
         let mut result = Ok(());
-        for chunk in full_rx.iter() {
-            let checked = check::check_values(&chunk, layout.sensor, builder.stats.events_read);
+        for (chunk, order) in full_rx.iter() {
+            let values =
+                check::check_values(&chunk, layout.sensor, builder.stats.events_read).err();
+            let checked = match Fault::first(values, order) {
+                Some(fault) => Err(fault.error),
+                None => Ok(()),
+            };
             if let Err(e) = checked.and_then(|()| builder.push_checked(&chunk, sink)) {
                 result = Err(e);
                 break;
@@ -577,11 +596,10 @@ pub fn generate_frames_prefetched<S: EventSource + Send>(
         }
         drop(full_rx);
         drop(empty_tx);
-        let read = reader.join().unwrap_or_else(|_| {
-            Err(FramesError::BadEvents(
-                "the event reader thread panicked".into(),
-            ))
-        });
+        let read = match reader.join() {
+            Ok(read) => read,
+            Err(panic) => std::panic::resume_unwind(panic),
+        };
         result?;
         read
     })?;

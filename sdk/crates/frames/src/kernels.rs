@@ -88,7 +88,11 @@ fn checked_cells_body(
     for (((c, &x), &y), &p) in out.iter_mut().zip(x).zip(y).zip(p) {
         let (x, y, p) = (u32::from(x), u32::from(y), u32::from(p));
         bad |= u32::from(x >= width) | u32::from(y >= height) | u32::from(p > 1);
-        *c = ((p & channel_of) * height + y) * width + x;
+        // Wrapping: for a bad event the value is garbage that is never used, and must not
+        // panic in debug builds (a 65535-row sensor and y = 65535 overflow u32).
+        *c = ((p & channel_of).wrapping_mul(height).wrapping_add(y))
+            .wrapping_mul(width)
+            .wrapping_add(x);
     }
     bad == 0
 }

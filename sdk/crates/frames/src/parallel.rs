@@ -28,9 +28,15 @@
 //!   same event and in the same words as the sequential builder.
 //!
 //! Not taken (the sequential pipeline is used instead): compressed files (their
-//! decompression is already spread over the cores by the reader), event-count frames with
-//! hot pixels (where a frame ends depends on every earlier hot event), one core, short
-//! recordings, and a start offset after the last event.
+//! decompression is already spread over the cores by the reader), a reader with its own
+//! streaming checks on (the pipeline reports the reader's errors, with file indices),
+//! event-count frames with hot pixels (where a frame ends depends on every earlier hot
+//! event), one core, short recordings, and a start offset after the last event.
+//!
+//! When an error is returned, the sink has been given the frames before the first bad
+//! event's frame, which is not exactly what the sequential builder gives it (that one
+//! stops at the bad event's chunk); a sink's contents after an error are not part of the
+//! contract (the frames file writer discards them).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard};
@@ -38,9 +44,9 @@ use std::sync::{Condvar, Mutex, MutexGuard};
 use eventlab_core::{EventChunk, EventSource, Place, TimeUnit};
 use eventlab_events::{DirectColumns, EventReader};
 
-use crate::check::{self, ChunkChecker};
+use crate::check::{self, ChunkChecker, Fault};
 use crate::generate::{
-    generate_frames_prefetched, layout_for, FrameBuilder, FrameLayout, FrameSink, GenerationStats,
+    generate_frames_prefetched, layout_for, validate, FrameLayout, FrameSink, GenerationStats,
 };
 use crate::kernels;
 use crate::params::{FrameMode, FrameParams, PolarityMode};
@@ -86,8 +92,8 @@ impl Default for ParallelOptions {
 
 /// Generates the frames of the events `reader` has not handed out yet, on every core when
 /// the file allows it (see the module doc), else through [`generate_frames_prefetched`].
-/// Same frames, places, statistics and errors either way. The reader ends at the end of
-/// the stream.
+/// Same frames, places, statistics and errors either way. On success the reader is at the
+/// end of the stream; after an error its position is unspecified.
 pub fn generate_frames_parallel(
     reader: &mut EventReader,
     params: &FrameParams,
@@ -106,8 +112,7 @@ pub fn generate_frames_parallel_with(
     options: ParallelOptions,
 ) -> Result<GenerationStats, FramesError> {
     let layout = layout_for(reader.info(), params)?;
-    // The sequential builder's validation of the parameters, the layout and the hot pixels.
-    FrameBuilder::new(params, layout, hot.clone())?;
+    validate(params, layout, &hot)?;
     let Some(direct) = parallel_columns(reader, params, &hot, options) else {
         return generate_frames_prefetched(reader, params, hot, sink);
     };
@@ -141,7 +146,7 @@ fn parallel_columns(
     options: ParallelOptions,
 ) -> Option<DirectColumns> {
     let count_with_hot = matches!(params.mode, FrameMode::EventCount { .. }) && !hot.is_empty();
-    if options.workers < 2 || count_with_hot {
+    if options.workers < 2 || count_with_hot || reader.stream_checks() {
         return None;
     }
     reader.direct_columns().filter(|d| {
@@ -421,7 +426,8 @@ enum Counts<'a> {
     Wide(&'a [u32]),
 }
 
-/// Records a failure if a worker unwinds, so that the others stop waiting for its frames.
+/// Records a failure if a worker unwinds, so that the others stop waiting for its frames
+/// (the panic itself is then resumed on the calling thread).
 struct PanicGuard<'g, 'a, 's>(&'g Shared<'a, 's>);
 
 impl Drop for PanicGuard<'_, '_, '_> {
@@ -472,12 +478,20 @@ fn run(
         worker.events_hot
     };
     let events_hot: u64 = std::thread::scope(|scope| {
-        let others: Vec<_> = (1..workers.max(1)).map(|_| scope.spawn(work)).collect();
-        let mine = work();
-        mine + others
-            .into_iter()
-            .map(|h| h.join().unwrap_or(0))
-            .sum::<u64>()
+        // A thread that cannot be started is one worker fewer; the calling thread is one.
+        let others: Vec<_> = (1..workers.clamp(1, MAX_WORKERS))
+            .filter_map(|_| std::thread::Builder::new().spawn_scoped(scope, work).ok())
+            .collect();
+        let mut hot = work();
+        for h in others {
+            match h.join() {
+                Ok(n) => hot += n,
+                // A panic (a bug, or the sink's) reaches the caller as it would from the
+                // sequential builder; the guard has already stopped the other workers.
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        hot
     });
     if let Some((_, e)) = shared.error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
@@ -563,7 +577,7 @@ impl Worker {
         if j == start.index {
             // No event in window k: windows k .. (the window of the next event) are empty.
             let t = self.t.first().copied().unwrap_or(end_k);
-            let next_k = u64::try_from((t - plan.start) / w)
+            let next_k = u64::try_from(t.saturating_sub(plan.start) / w)
                 .unwrap_or(k + 1)
                 .max(k + 1);
             sh.publish(next_k, Some(start));
@@ -640,8 +654,9 @@ impl Worker {
                 } else {
                     prev.unwrap_or(i64::MIN)
                 };
-                let index = pos + ordered as u64 - plan.stream_base;
-                return Err(check::backwards(index, buf[ordered], previous));
+                let at = pos + ordered as u64;
+                let order = check::backwards(at - plan.stream_base, buf[ordered], previous);
+                return Err(self.first_fault(sh, start.index..at + 1, order));
             }
             prev = buf.last().copied().or(prev);
             pos = hi;
@@ -686,8 +701,9 @@ impl Worker {
                 } else {
                     prev.unwrap_or(i64::MIN)
                 };
-                let index = pos + ordered as u64 - plan.stream_base;
-                return Err(check::backwards(index, self.t[ordered], previous));
+                let at = pos + ordered as u64;
+                let order = check::backwards(at - plan.stream_base, self.t[ordered], previous);
+                return Err(self.first_fault(sh, a..at + 1, order));
             }
             t_first = t_first.or(self.t.first().copied());
             t_last = self.t.last().copied().or(t_last);
@@ -736,12 +752,10 @@ impl Worker {
                         .find(|&i| xb[i] >= sensor.width || yb[i] >= sensor.height || pb[i] > 1)
                         .unwrap_or(0);
                     let at = pos + (b * COUNT_BLOCK + i) as u64;
-                    let index = at - plan.stream_base;
-                    if xb[i] >= sensor.width || yb[i] >= sensor.height {
-                        let t = sh.direct.timestamp(at).map_err(FramesError::source)?;
-                        return Err(check::outside_sensor(index, t, (xb[i], yb[i]), sensor));
-                    }
-                    return Err(check::bad_polarity(index, pb[i]));
+                    let t = sh.direct.timestamp(at).map_err(FramesError::source)?;
+                    let fault =
+                        check::value_fault(at - plan.stream_base, t, (xb[i], yb[i], pb[i]), sensor);
+                    return Err(fault.error);
                 }
                 if self.is_wide {
                     scatter(&mut self.wide, cells);
@@ -752,6 +766,22 @@ impl Worker {
             pos = hi;
         }
         Ok(())
+    }
+
+    /// The error for a frame whose time order fails with `order` at the last event of
+    /// `range`: that one, unless an event of `range` has bad values (then the first of
+    /// those), so the first bad event is named whatever is wrong with it.
+    fn first_fault(
+        &mut self,
+        sh: &Shared<'_, '_>,
+        range: std::ops::Range<u64>,
+        order: Fault,
+    ) -> FramesError {
+        self.open_frame(range.end - range.start);
+        match self.count(sh, range) {
+            Ok(()) => order.error,
+            Err(e) => e,
+        }
     }
 
     /// Chooses the accumulator for a frame of `events` events: 16 bits when no count can

@@ -379,7 +379,8 @@ impl FrameSink for Failing {
 }
 
 /// The sink's error ends the run with that error, and a panicking sink neither hangs the
-/// other workers nor goes unnoticed.
+/// other workers nor goes unnoticed: the panic reaches the caller, as from the sequential
+/// builder.
 #[test]
 fn a_failing_or_panicking_sink_stops_every_worker() {
     let dir = tempfile::tempdir().unwrap();
@@ -413,12 +414,186 @@ fn a_failing_or_panicking_sink_stops_every_worker() {
                 options(3),
             )
         }));
-        match outcome {
-            Err(_) => {} // the panic reached the caller (it happened on the calling thread)
-            Ok(r) => {
-                let e = r.unwrap_err();
-                assert!(e.to_string().contains("panicked"), "{e}");
+        let panic = outcome.expect_err("the sink's panic must reach the caller");
+        let text = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        assert!(text.contains("on purpose"), "{text}");
+    }
+}
+
+/// Several bad events in one file: every path (sequential, prefetching, parallel on 2 and
+/// 3 workers) names the first one in the stream, whatever is wrong with it and whatever
+/// their chunking.
+#[test]
+fn the_first_of_several_bad_events_is_named_by_every_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 300_000;
+    let good = random_stream(21, n, SENSOR, &[]);
+    let x_at = |f: &Path, i: usize| {
+        patch(
+            f,
+            byte_offset(f, "/events/x", i as u64),
+            &99u16.to_le_bytes(),
+        )
+    };
+    let y_at = |f: &Path, i: usize| {
+        patch(
+            f,
+            byte_offset(f, "/events/y", i as u64),
+            &8u16.to_le_bytes(),
+        )
+    };
+    let t_at = |f: &Path, i: usize| {
+        let at = byte_offset(f, "/events/t", i as u64);
+        patch(f, at, &(good.t[i - 1] - 1).to_le_bytes());
+    };
+    type Spoil<'a> = Box<dyn Fn(&Path) + 'a>;
+    // (spoil, the event to be named, what the message says)
+    let cases: Vec<(Spoil<'_>, usize, &str)> = vec![
+        (
+            Box::new(|f| {
+                y_at(f, 70_005);
+                x_at(f, 70_000);
+            }),
+            70_000,
+            "outside",
+        ),
+        (
+            Box::new(|f| {
+                x_at(f, 150_000);
+                t_at(f, 150_100);
+            }),
+            150_000,
+            "outside",
+        ),
+        (
+            Box::new(|f| {
+                t_at(f, 150_000);
+                x_at(f, 150_050);
+            }),
+            150_000,
+            "backwards",
+        ),
+        (
+            Box::new(|f| {
+                t_at(f, 200_000);
+                x_at(f, 200_000);
+            }),
+            200_000,
+            "outside",
+        ),
+        (
+            Box::new(|f| {
+                x_at(f, 1_000);
+                y_at(f, 290_000);
+                t_at(f, 5_000);
+            }),
+            1_000,
+            "outside",
+        ),
+        (
+            Box::new(|f| {
+                t_at(f, 262_144);
+                y_at(f, 262_200);
+            }),
+            262_144,
+            "backwards",
+        ),
+    ];
+    for (ci, (spoil, index, what)) in cases.iter().enumerate() {
+        let file = write_plain(dir.path(), &format!("multi{ci}.h5"), &good, 65_536);
+        spoil(&file);
+        for params in [
+            FrameParams::time_window(20.0),
+            FrameParams::time_window(4000.0),
+            FrameParams::event_count(7_000),
+        ] {
+            let hot = || HotPixelSet::empty(SENSOR);
+            let sequential =
+                generate_frames(&mut open(&file), &params, hot(), &mut Calls::default())
+                    .unwrap_err()
+                    .to_string();
+            let prefetched = eventlab_frames::generate_frames_prefetched(
+                &mut open(&file),
+                &params,
+                hot(),
+                &mut Calls::default(),
+            )
+            .unwrap_err()
+            .to_string();
+            assert_eq!(prefetched, sequential, "case {ci}, {params:?}");
+            assert!(
+                sequential.contains(&format!("event {index} ")),
+                "{sequential}"
+            );
+            assert!(sequential.contains(what), "{sequential}");
+            for workers in [2, 3] {
+                let mut sink = Calls::default();
+                let parallel = generate_frames_parallel_with(
+                    &mut open(&file),
+                    &params,
+                    hot(),
+                    &mut sink,
+                    options(workers),
+                )
+                .unwrap_err()
+                .to_string();
+                assert_eq!(
+                    parallel, sequential,
+                    "case {ci}, {params:?}, {workers} workers"
+                );
             }
         }
     }
+}
+
+/// A reader whose own streaming checks are on goes through the pipeline, so its errors
+/// (with file indices and the reader's words) are the ones reported.
+#[test]
+fn a_reader_with_its_own_checks_on_is_framed_by_the_pipeline() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = random_stream(3, 50_000, SENSOR, &[]);
+    let file = write_plain(dir.path(), "c.h5", &good, 65_536);
+    patch(
+        &file,
+        byte_offset(&file, "/events/y", 777),
+        &8u16.to_le_bytes(),
+    );
+    let params = FrameParams::time_window(1.0);
+    let mut checked = EventReader::open(&file).unwrap();
+    assert!(checked.stream_checks());
+    assert!(!runs_in_parallel(
+        &mut checked,
+        &params,
+        &HotPixelSet::empty(SENSOR),
+        options(2)
+    ));
+    assert!(runs_in_parallel(
+        &mut open(&file),
+        &params,
+        &HotPixelSet::empty(SENSOR),
+        options(2)
+    ));
+    let want = generate_frames(
+        &mut EventReader::open(&file).unwrap(),
+        &params,
+        HotPixelSet::empty(SENSOR),
+        &mut Calls::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    let got = generate_frames_parallel_with(
+        &mut checked,
+        &params,
+        HotPixelSet::empty(SENSOR),
+        &mut Calls::default(),
+        options(2),
+    )
+    .unwrap_err()
+    .to_string();
+    assert_eq!(got, want);
+    assert!(got.contains("777"), "{got}");
 }
