@@ -597,3 +597,77 @@ fn a_reader_with_its_own_checks_on_is_framed_by_the_pipeline() {
     assert_eq!(got, want);
     assert!(got.contains("777"), "{got}");
 }
+
+/// Plain files in foreign layouts, read in place: Event-LAB's (`t` u64 nanoseconds, `p`
+/// bool, chunked) and DSEC's (`t` u32 microseconds plus `/t_offset`, contiguous), whose
+/// values go through the reader's conversions on the parallel path too.
+#[test]
+fn foreign_plain_layouts_give_the_sequential_frames() {
+    use eventlab_events::LayoutMapping;
+    let dir = tempfile::tempdir().unwrap();
+    let sensor = SensorSize::new(640, 480);
+    let ev = random_stream(17, 120_000, sensor, &[]);
+    let t0 = ev.t[0];
+    let v0 = dir.path().join("eventlab_v0.h5");
+    let dsec = dir.path().join("dsec.h5");
+    {
+        let f = hdf5::File::create(&v0).unwrap();
+        f.create_group("events").unwrap();
+        let t_ns: Vec<u64> = ev.t.iter().map(|&t| (t - t0) as u64 * 1000 + 7).collect();
+        let p: Vec<bool> = ev.p.iter().map(|&p| p == 1).collect();
+        let chunked = || f.new_dataset_builder().chunk(30_000);
+        chunked().with_data(&ev.x).create("events/x").unwrap();
+        chunked().with_data(&ev.y).create("events/y").unwrap();
+        chunked().with_data(&t_ns).create("events/t").unwrap();
+        chunked().with_data(&p).create("events/p").unwrap();
+    }
+    {
+        let f = hdf5::File::create(&dsec).unwrap();
+        f.create_group("events").unwrap();
+        let t_us: Vec<u32> = ev.t.iter().map(|&t| (t - t0) as u32).collect();
+        let plain = || f.new_dataset_builder();
+        plain().with_data(&ev.x).create("events/x").unwrap();
+        plain().with_data(&ev.y).create("events/y").unwrap();
+        plain().with_data(&t_us).create("events/t").unwrap();
+        plain().with_data(&ev.p).create("events/p").unwrap();
+        f.new_dataset::<i64>()
+            .create("t_offset")
+            .unwrap()
+            .write_scalar(&1_000_000_123i64)
+            .unwrap();
+    }
+    let mut v0_mapping = LayoutMapping::eventlab_v0();
+    v0_mapping.sensor = Some(sensor);
+    let files = [(v0, v0_mapping), (dsec, LayoutMapping::dsec())];
+    for (file, mapping) in &files {
+        let open = || {
+            let mut r = EventReader::open_with(file, mapping).unwrap();
+            r.set_stream_checks(false);
+            r
+        };
+        for params in [
+            FrameParams::time_window(3.0),
+            FrameParams {
+                polarity: PolarityMode::Summed,
+                ..FrameParams::event_count(4_000)
+            },
+        ] {
+            let hot = || HotPixelSet::empty(sensor);
+            let mut want = Calls::default();
+            let want_stats = generate_frames(&mut open(), &params, hot(), &mut want).unwrap();
+            let mut reader = open();
+            assert!(
+                runs_in_parallel(&mut reader, &params, &hot(), options(2)),
+                "{}",
+                file.display()
+            );
+            let mut got = Calls::default();
+            let got_stats =
+                generate_frames_parallel_with(&mut reader, &params, hot(), &mut got, options(2))
+                    .unwrap();
+            assert_eq!(got_stats, want_stats, "{}", file.display());
+            assert!(same_calls(&got, &want), "{}: frames differ", file.display());
+            assert!(want.places.len() > 20);
+        }
+    }
+}
