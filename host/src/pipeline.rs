@@ -278,11 +278,19 @@ fn run_one(
                     eventlab_events::EventReader::open_with(&path, &mapping)
                 }
             };
-            r.map_err(|e| FramesError::Source(Box::new(e)))
+            // The frame builder checks every event it counts, so the reader's own streaming
+            // checks would only repeat them, and a reader without them is framed on every
+            // core (eventlab_frames::parallel).
+            r.map(|mut r| {
+                r.set_stream_checks(false);
+                r
+            })
+            .map_err(|e| FramesError::Source(Box::new(e)))
         };
+        // The builder's errors name the event, not the file: the context names both.
         let entry = cache
             .get_or_build_with(&t.sha256, &params, &mut open)
-            .map_err(|e| err("frames")(&format!("{}: {e}", t.name)))?;
+            .map_err(|e| err("frames")(&format!("{} ({}): {e}", t.name, path.display())))?;
         frames.push(entry.path);
         fparams.push(params);
     }
