@@ -291,7 +291,10 @@ impl FrameBuilder {
             .zip(ps.chunks(COUNT_BLOCK));
         for ((xb, yb), pb) in blocks {
             let cells = &mut self.cells[..xb.len()];
-            kernels::cell_indices(xb, yb, pb, w, h, split, cells);
+            // The chunk was checked (check::check_values) before it was pushed, so every
+            // index is in range; the kernel's own verdict only repeats that.
+            let valid = kernels::cell_indices(xb, yb, pb, w, h, split, cells);
+            debug_assert!(valid);
             for &c in cells.iter() {
                 acc[c as usize] += 1;
             }

@@ -12,69 +12,13 @@
 use eventlab_events::checks::has_avx2;
 
 /// Cell index of every event: `(p * height + y) * width + x` when `split`, else
-/// `y * width + x`. The caller guarantees `x < width`, `y < height`, `p <= 1` and that
-/// `2 * width * height` fits in `u32`, so no product overflows.
+/// `y * width + x`; and whether every event lies inside the sensor with polarity 0 or 1
+/// (when it returns `false`, `out` holds garbage for the bad events and must not be used).
+/// The test is three compares per event in the same vector loop, so checking costs almost
+/// nothing beyond reading the columns once. `2 * width * height` fits in `u32`, so no
+/// product for a good event overflows.
 #[inline(always)]
 fn cells_body(
-    x: &[u16],
-    y: &[u16],
-    p: &[u8],
-    width: u32,
-    height: u32,
-    split: bool,
-    out: &mut [u32],
-) {
-    if split {
-        for (((c, &x), &y), &p) in out.iter_mut().zip(x).zip(y).zip(p) {
-            *c = (u32::from(p) * height + u32::from(y)) * width + u32::from(x);
-        }
-    } else {
-        for ((c, &x), &y) in out.iter_mut().zip(x).zip(y) {
-            *c = u32::from(y) * width + u32::from(x);
-        }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn cells_avx2(
-    x: &[u16],
-    y: &[u16],
-    p: &[u8],
-    width: u32,
-    height: u32,
-    split: bool,
-    out: &mut [u32],
-) {
-    cells_body(x, y, p, width, height, split, out)
-}
-
-/// Writes the cell index of each event into `out[..x.len()]` (see [`cells_body`] for the
-/// formula and the caller's guarantees; `y`, `p` and `out` are at least as long as `x`,
-/// `p` is ignored unless `split`).
-pub(crate) fn cell_indices(
-    x: &[u16],
-    y: &[u16],
-    p: &[u8],
-    width: u32,
-    height: u32,
-    split: bool,
-    out: &mut [u32],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        return unsafe { cells_avx2(x, y, p, width, height, split, out) };
-    }
-    cells_body(x, y, p, width, height, split, out)
-}
-
-/// [`cells_body`] for events not checked yet: also tells whether every event lies inside
-/// the sensor with polarity 0 or 1 (when it returns `false`, `out` holds garbage for the
-/// bad events and must not be used). The test is three compares per event in the same
-/// vector loop, so checking costs almost nothing beyond reading the columns once.
-#[inline(always)]
-fn checked_cells_body(
     x: &[u16],
     y: &[u16],
     p: &[u8],
@@ -99,7 +43,7 @@ fn checked_cells_body(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn checked_cells_avx2(
+fn cells_avx2(
     x: &[u16],
     y: &[u16],
     p: &[u8],
@@ -108,14 +52,14 @@ fn checked_cells_avx2(
     split: bool,
     out: &mut [u32],
 ) -> bool {
-    checked_cells_body(x, y, p, width, height, split, out)
+    cells_body(x, y, p, width, height, split, out)
 }
 
-/// [`cell_indices`] for unchecked events: `false` when some event lies outside the
+/// Writes the cell index of each event into `out[..x.len()]` (see [`cells_body`]; `y`, `p`
+/// and `out` are at least as long as `x`); `false` when some event lies outside the
 /// `width` x `height` sensor or has a polarity other than 0 and 1 (then `out` must not be
-/// used). `y`, `p` and `out` are at least as long as `x`; `2 * width * height` fits in
-/// `u32`.
-pub(crate) fn checked_cell_indices(
+/// used).
+pub(crate) fn cell_indices(
     x: &[u16],
     y: &[u16],
     p: &[u8],
@@ -127,9 +71,9 @@ pub(crate) fn checked_cell_indices(
     #[cfg(target_arch = "x86_64")]
     if has_avx2() {
         // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        return unsafe { checked_cells_avx2(x, y, p, width, height, split, out) };
+        return unsafe { cells_avx2(x, y, p, width, height, split, out) };
     }
-    checked_cells_body(x, y, p, width, height, split, out)
+    cells_body(x, y, p, width, height, split, out)
 }
 
 #[cfg(test)]
@@ -149,22 +93,16 @@ mod tests {
                 })
                 .collect();
             let mut got = vec![0u32; 1000];
-            cells_body(&x, &y, &p, 346, 260, split, &mut got);
+            assert!(cells_body(&x, &y, &p, 346, 260, split, &mut got));
             assert_eq!(got, want);
             let mut got = vec![0u32; 1000];
-            cell_indices(&x, &y, &p, 346, 260, split, &mut got);
-            assert_eq!(got, want);
-            let mut got = vec![0u32; 1000];
-            assert!(checked_cells_body(&x, &y, &p, 346, 260, split, &mut got));
-            assert_eq!(got, want);
-            let mut got = vec![0u32; 1000];
-            assert!(checked_cell_indices(&x, &y, &p, 346, 260, split, &mut got));
+            assert!(cell_indices(&x, &y, &p, 346, 260, split, &mut got));
             assert_eq!(got, want);
         }
     }
 
     #[test]
-    fn checked_versions_reject_every_kind_of_bad_event_anywhere_in_a_block() {
+    fn both_versions_reject_every_kind_of_bad_event_anywhere_in_a_block() {
         let n = 1000;
         let mut out = vec![0u32; n];
         for at in [0, 1, 31, 32, 500, n - 1] {
@@ -178,13 +116,13 @@ mod tests {
                     _ => p[at] = 2,
                 }
                 for split in [false, true] {
-                    assert!(!checked_cells_body(&x, &y, &p, 346, 260, split, &mut out));
-                    assert!(!checked_cell_indices(&x, &y, &p, 346, 260, split, &mut out));
+                    assert!(!cells_body(&x, &y, &p, 346, 260, split, &mut out));
+                    assert!(!cell_indices(&x, &y, &p, 346, 260, split, &mut out));
                 }
             }
         }
         let (x, y, p) = (vec![345u16; n], vec![259u16; n], vec![1u8; n]);
-        assert!(checked_cell_indices(&x, &y, &p, 346, 260, true, &mut out));
+        assert!(cell_indices(&x, &y, &p, 346, 260, true, &mut out));
         assert!(out.iter().all(|&c| c == 2 * 346 * 260 - 1));
     }
 }

@@ -22,7 +22,7 @@
 //!   places (ids after place subsampling, which is decided in that order), same window
 //!   indices. The statistics are the same too.
 //! - Checks: every event's coordinates and polarity are tested in the counting loop
-//!   (`kernels::checked_cell_indices`), and every adjacent pair of timestamps once (a
+//!   (`kernels::cell_indices`), and every adjacent pair of timestamps once (a
 //!   worker gets the timestamp before its first event with its claim). When events are
 //!   bad, the error returned is that of the earliest frame with a bad event, naming the
 //!   same event and in the same words as the sequential builder.
@@ -747,7 +747,7 @@ impl Worker {
                 .zip(self.p.chunks(COUNT_BLOCK));
             for (b, ((xb, yb), pb)) in blocks.enumerate() {
                 let cells = &mut self.cells[..xb.len()];
-                if !kernels::checked_cell_indices(xb, yb, pb, w, h, plan.split, cells) {
+                if !kernels::cell_indices(xb, yb, pb, w, h, plan.split, cells) {
                     let i = (0..xb.len())
                         .find(|&i| xb[i] >= sensor.width || yb[i] >= sensor.height || pb[i] > 1)
                         .unwrap_or(0);
@@ -830,7 +830,7 @@ impl Worker {
     }
 }
 
-/// Adds one to `acc[c]` for every `c` in `cells`, which [`kernels::checked_cell_indices`]
+/// Adds one to `acc[c]` for every `c` in `cells`, which [`kernels::cell_indices`]
 /// accepted for this frame's layout (so every `c < acc.len()`).
 #[inline(always)]
 fn scatter<C: Copy + std::ops::Add<Output = C> + From<u8>>(acc: &mut [C], cells: &[u32]) {
