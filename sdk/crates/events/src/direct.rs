@@ -8,7 +8,7 @@
 //! `pread` a range of events without the lock. The frame builder uses this to let two
 //! workers each read and count their own share of a plain recording.
 //!
-//! The values go through the same conversions ([`crate::convert`]) and, when the reader's
+//! The values go through the same conversions (the `convert` module's) and, when the reader's
 //! streaming checks are on, the same checks as [`EventReader`](crate::EventReader)'s
 //! streamed reads, so a chunk read here equals the chunk `next_chunk` hands out for the same
 //! range and a bad event gets the same error. Anything this module cannot place exactly

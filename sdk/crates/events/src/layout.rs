@@ -3,7 +3,7 @@
 //! A [`LayoutMapping`] is data, not code, so a dataset YAML can declare the layout of a
 //! foreign HDF5 file (`layout: {group: /events, t: ts, ..., time_unit: s}`) and eventlab reads
 //! that file in place, with no conversion. The layouts eventlab knows are provided as
-//! constructors; [`crate::detect`] picks one by looking at the file.
+//! constructors; the `detect` module picks one by looking at the file.
 //!
 //! Units are never guessed: `time_unit` is the unit of the numbers stored in the `t` dataset.
 //! When it is `None`, the file must state the unit in an attribute; if neither does, opening

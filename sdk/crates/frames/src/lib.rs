@@ -4,7 +4,7 @@
 //! Why one crate for all of this: every method must see *identical* frames for the same
 //! traverse and parameters (the original built frames in each wrapper, with different
 //! polarity orders and offsets). Generation ([`generate`]) is the single implementation;
-//! its output is stored once per (traverse, parameters) in a frames file ([`file`]), found
+//! its output is stored once per (traverse, parameters) in a frames file ([`mod@file`]), found
 //! again through a content-addressed cache ([`cache`]), and converted to what external
 //! methods read ([`export`]).
 //!
