@@ -28,10 +28,14 @@
 //!
 //! The recording is synthetic, 346x260, written in the standard format twice: without
 //! compression and with shuffle + deflate level 4 ("gzip 4"). Every tool reads the same
-//! file from a warm page cache (each file is read once before timing). Peak memory is the
-//! process's resident high-water mark during each step (reset between steps on Linux).
+//! file from a warm page cache (each file is read once before timing). The Rust steps of a
+//! (file, mode) are timed round-robin, every step once per round with the first step
+//! rotating, so a slow spell on the machine falls on all of them alike (`measure`); each
+//! step reports its fastest round. Peak memory is the process's resident high-water mark
+//! during each step (reset between steps on Linux).
 
 mod data;
+mod measure;
 pub mod memory;
 
 use eventlab_core::{EventChunk, EventSource, Place, SensorSize};
@@ -39,11 +43,11 @@ use eventlab_events::{Compression, EventReader};
 
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use crate::generate::{generate_frames_prefetched, FrameSink, DEFAULT_CHUNK_EVENTS};
 use crate::parallel::generate_frames_parallel;
 use crate::{build_frames_file, FrameParams, FramesError, HotPixelSet};
+use measure::{measure_round_robin, Step};
 
 /// The peer script, embedded so the benchmark runs from any installed binary.
 const NUMPY_SCRIPT: &str = include_str!("../../bench/numpy_frames.py");
@@ -179,59 +183,6 @@ fn open(path: &Path) -> Result<EventReader, FramesError> {
     Ok(reader)
 }
 
-/// Times `f`, with the peak-RSS counter reset first.
-/// A measured step: the fastest wall time of the repeats (the least disturbed by other
-/// load on the machine), the CPU time of that same run, and the largest peak memory.
-struct Measured<T> {
-    seconds: f64,
-    cpu_s: Option<f64>,
-    rss: Option<f64>,
-    out: T,
-}
-
-/// Runs `f` `repeats` times (see [`Measured`]).
-fn measure<T>(
-    repeats: usize,
-    mut f: impl FnMut() -> Result<T, FramesError>,
-) -> Result<Measured<T>, FramesError> {
-    let mut best: Option<Measured<T>> = None;
-    for _ in 0..repeats.max(1) {
-        let resettable = memory::reset_peak_rss();
-        let cpu0 = memory::process_cpu_s();
-        let t0 = Instant::now();
-        let out = f()?;
-        let seconds = t0.elapsed().as_secs_f64();
-        let cpu_s = match (cpu0, memory::process_cpu_s()) {
-            (Some(a), Some(b)) => Some(b - a),
-            _ => None,
-        };
-        let rss = if resettable {
-            memory::peak_rss_mib()
-        } else {
-            None
-        };
-        best = Some(match best {
-            Some(b) if b.seconds <= seconds => Measured {
-                rss: b.rss.into_iter().chain(rss).reduce(f64::max),
-                ..b
-            },
-            Some(b) => Measured {
-                seconds,
-                cpu_s,
-                rss: b.rss.into_iter().chain(rss).reduce(f64::max),
-                out,
-            },
-            None => Measured {
-                seconds,
-                cpu_s,
-                rss,
-                out,
-            },
-        });
-    }
-    best.ok_or_else(|| FramesError::InvalidParams("no repeat ran".into()))
-}
-
 fn read_all<S: EventSource>(mut r: S) -> Result<u64, FramesError> {
     let mut chunk = EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS);
     let mut n = 0u64;
@@ -282,6 +233,62 @@ fn read_all_direct(path: &Path, threads: usize) -> Result<u64, FramesError> {
         }
         Ok(n)
     })
+}
+
+/// What a timed Rust step produced.
+enum Outcome {
+    /// Events read.
+    Events(u64),
+    /// Frames generated in memory.
+    Frames(CountingSink),
+    /// Size of the frames file written.
+    FileBytes(u64),
+}
+
+/// The Rust steps of one (file, mode), timed together round-robin (see `measure`), with
+/// their row names: the floors, the checked read, the pipeline, eventlab in memory and
+/// eventlab writing its frames file to `out`. The events are read as the frames cache
+/// reads them (`open`).
+fn rust_steps<'a>(
+    file: &'a Path,
+    params: &'a FrameParams,
+    hot: &'a HotPixelSet,
+    out: &'a Path,
+) -> Result<(Vec<&'static str>, Vec<Step<'a, Outcome>>), FramesError> {
+    let mut tools = vec!["floor"];
+    let mut steps: Vec<Step<'a, Outcome>> =
+        vec![Box::new(move || read_all(open(file)?).map(Outcome::Events))];
+    if open(file)?.direct_columns().is_some() {
+        for (threads, tool) in [(1, "floor, pread"), (2, "floor, pread x2")] {
+            tools.push(tool);
+            steps.push(Box::new(move || {
+                read_all_direct(file, threads).map(Outcome::Events)
+            }));
+        }
+    }
+    tools.push("read + checks");
+    steps.push(Box::new(move || {
+        read_all(EventReader::open(file).map_err(FramesError::source)?).map(Outcome::Events)
+    }));
+    tools.push("eventlab pipeline");
+    steps.push(Box::new(move || {
+        let mut sink = CountingSink::default();
+        generate_frames_prefetched(&mut open(file)?, params, hot.clone(), &mut sink)?;
+        Ok(Outcome::Frames(sink))
+    }));
+    tools.push("eventlab");
+    steps.push(Box::new(move || {
+        let mut sink = CountingSink::default();
+        generate_frames_parallel(&mut open(file)?, params, hot.clone(), &mut sink)?;
+        Ok(Outcome::Frames(sink))
+    }));
+    tools.push("eventlab -> file");
+    steps.push(Box::new(move || {
+        build_frames_file(&mut || open(file), params, "bench", "", out)?;
+        let size = std::fs::metadata(out).map_err(|e| FramesError::io(out, e))?;
+        Ok(Outcome::FileBytes(size.len()))
+    }));
+    Ok((tools, steps))
 }
 
 #[derive(serde::Deserialize)]
@@ -397,96 +404,54 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                 frames,
                 note,
             };
-            let m = measure(opts.repeats, || read_all(open(&file)?))?;
-            report.rows.push(row(
-                "floor",
-                Some(m.seconds),
-                m.cpu_s,
-                m.rss,
-                None,
-                format!("{} events read + decompressed (EventReader)", m.out),
-            ));
-            if open(&file)?.direct_columns().is_some() {
-                for threads in [1, 2] {
-                    let m = measure(opts.repeats, || read_all_direct(&file, threads))?;
-                    report.rows.push(row(
-                        if threads == 1 {
-                            "floor, pread"
-                        } else {
-                            "floor, pread x2"
-                        },
-                        Some(m.seconds),
-                        m.cpu_s,
-                        m.rss,
+            let hot = HotPixelSet::empty(opts.sensor);
+            let out = opts.work_dir.join("bench-frames-out.h5");
+            let (tools, mut steps) = rust_steps(&file, &params, &hot, &out)?;
+            let measured = measure_round_robin(opts.repeats, &mut steps)?;
+            drop(steps);
+            let _ = std::fs::remove_file(&out);
+            let mut eventlab_frames = None;
+            for (tool, m) in tools.into_iter().zip(measured) {
+                let (frames, note) = match (tool, m.out) {
+                    ("floor", Outcome::Events(n)) => (
+                        None,
+                        format!("{n} events read + decompressed (EventReader)"),
+                    ),
+                    (_, Outcome::Events(n)) if tool.starts_with("floor, pread") => (
                         None,
                         format!(
-                            "{} events by positioned reads of {} events, as the parallel \
-                             workers read them, on {threads} thread(s)",
-                            m.out,
-                            crate::parallel::READ_EVENTS
+                            "{n} events by positioned reads of {} events, as the parallel \
+                             workers read them, on {} thread(s)",
+                            crate::parallel::READ_EVENTS,
+                            if tool.ends_with("x2") { 2 } else { 1 }
                         ),
-                    ));
-                }
+                    ),
+                    (_, Outcome::Events(n)) => (None, format!("{n} events, reader checks on")),
+                    ("eventlab pipeline", Outcome::Frames(sink)) => (
+                        Some(sink.frames),
+                        "one reads and checks time order, one checks values and counts".into(),
+                    ),
+                    (_, Outcome::Frames(sink)) => {
+                        eventlab_frames = Some(sink.frames);
+                        (
+                            Some(sink.frames),
+                            format!(
+                                "{} workers, each reading, checking and counting whole frames \
+                                 (touch {})",
+                                crate::ParallelOptions::default().workers,
+                                sink.touched % 10
+                            ),
+                        )
+                    }
+                    (_, Outcome::FileBytes(size)) => (
+                        eventlab_frames,
+                        format!("frames file {:.1} MB", size as f64 / 1e6),
+                    ),
+                };
+                report
+                    .rows
+                    .push(row(tool, Some(m.seconds), m.cpu_s, m.rss, frames, note));
             }
-            let m = measure(opts.repeats, || {
-                read_all(EventReader::open(&file).map_err(FramesError::source)?)
-            })?;
-            report.rows.push(row(
-                "read + checks",
-                Some(m.seconds),
-                m.cpu_s,
-                m.rss,
-                None,
-                format!("{} events, reader checks on", m.out),
-            ));
-
-            let hot = HotPixelSet::empty(opts.sensor);
-            let m = measure(opts.repeats, || {
-                let mut sink = CountingSink::default();
-                generate_frames_prefetched(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
-                Ok(sink)
-            })?;
-            report.rows.push(row(
-                "eventlab pipeline",
-                Some(m.seconds),
-                m.cpu_s,
-                m.rss,
-                Some(m.out.frames),
-                "one reads and checks time order, one checks values and counts".into(),
-            ));
-            let m = measure(opts.repeats, || {
-                let mut sink = CountingSink::default();
-                generate_frames_parallel(&mut open(&file)?, &params, hot.clone(), &mut sink)?;
-                Ok(sink)
-            })?;
-            let eventlab_frames = m.out.frames;
-            report.rows.push(row(
-                "eventlab",
-                Some(m.seconds),
-                m.cpu_s,
-                m.rss,
-                Some(m.out.frames),
-                format!(
-                    "{} workers, each reading, checking and counting whole frames (touch {})",
-                    crate::ParallelOptions::default().workers,
-                    m.out.touched % 10
-                ),
-            ));
-
-            let out = opts.work_dir.join("bench-frames-out.h5");
-            let m = measure(opts.repeats, || {
-                build_frames_file(&mut || open(&file), &params, "bench", "", &out)
-            })?;
-            let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
-            let _ = std::fs::remove_file(&out);
-            report.rows.push(row(
-                "eventlab -> file",
-                Some(m.seconds),
-                m.cpu_s,
-                m.rss,
-                Some(eventlab_frames),
-                format!("frames file {:.1} MB", size as f64 / 1e6),
-            ));
 
             let Some(python) = &opts.python else {
                 report.rows.push(row(
