@@ -8,6 +8,11 @@
 //! `pread` a range of events without the lock. The frame builder uses this to let two
 //! workers each read and count their own share of a plain recording.
 //!
+//! Compressed columns (the filter pipelines the `rawchunk` module decodes exactly like
+//! libhdf5) are read the same way: each chunk's stored bytes by one positioned read, then
+//! decoded on the calling thread, so several threads each decoding their own chunks use
+//! every core without the lock and without handing decoded events between cores.
+//!
 //! The values go through the same conversions (the `convert` module's) and, when the reader's
 //! streaming checks are on, the same checks as [`EventReader`](crate::EventReader)'s
 //! streamed reads, so a chunk read here equals the chunk `next_chunk` hands out for the same
@@ -20,6 +25,7 @@ use crate::column::{Column, ColumnData};
 use crate::convert::{self, Ctx, TimeScale};
 use crate::error::EventsError;
 use crate::layout::PolarityEncoding;
+use crate::rawchunk::{self, ChunkPlan};
 use eventlab_core::{EventChunk, SensorSize};
 use std::ops::Range;
 use std::os::unix::fs::FileExt;
@@ -32,6 +38,26 @@ enum Placement {
     Contiguous { addr: u64 },
     /// Chunks of `chunk_len` values; `addrs[c]` is the byte address of chunk `c`.
     Chunked { chunk_len: u64, addrs: Vec<u64> },
+    /// Compressed chunks of `plan.chunk_len` values, decoded on the reading thread.
+    Filtered {
+        plan: ChunkPlan,
+        chunks: Vec<StoredChunk>,
+    },
+}
+
+/// Where one compressed chunk's bytes lie and which filters it skipped.
+#[derive(Debug, Clone, Copy)]
+struct StoredChunk {
+    addr: u64,
+    size: u64,
+    /// Bit i set: filter i of the pipeline was skipped for this chunk.
+    mask: u32,
+}
+
+thread_local! {
+    /// Per thread: one chunk's stored bytes, and one decoded chunk for partial reads.
+    static STORED: std::cell::RefCell<(Vec<u8>, Vec<u8>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
 }
 
 /// One column's name (for messages), stored type and placement.
@@ -43,9 +69,11 @@ struct DirectColumn {
 }
 
 impl DirectColumn {
-    /// The placement of `col`, or `None` when it cannot be read directly.
-    fn locate(col: &Column) -> Option<Self> {
-        if cfg!(target_endian = "big") || !col.ds.filters().is_empty() {
+    /// The placement of `col`, or `None` when it cannot be read directly (compressed
+    /// columns only when `compressed` allows them).
+    fn locate(col: &Column, compressed: bool) -> Option<Self> {
+        let filtered = !col.ds.filters().is_empty();
+        if cfg!(target_endian = "big") || (filtered && !compressed) {
             return None;
         }
         let dtype = col.ds.dtype().ok()?;
@@ -55,7 +83,9 @@ impl DirectColumn {
         if col.storage.size() > 1 && dtype.byte_order() != hdf5::datatype::ByteOrder::LittleEndian {
             return None;
         }
-        let placement = if col.ds.is_chunked() {
+        let placement = if filtered {
+            Self::locate_filtered(col)?
+        } else if col.ds.is_chunked() {
             let chunk = col.ds.chunk()?;
             if chunk.len() != 1 || chunk[0] == 0 {
                 return None;
@@ -93,6 +123,49 @@ impl DirectColumn {
             storage: col.storage,
             placement,
         })
+    }
+
+    /// The chunks of a compressed column, when the rawchunk decoder handles its filter
+    /// pipeline exactly and every chunk was written.
+    fn locate_filtered(col: &Column) -> Option<Placement> {
+        let plan = ChunkPlan::for_dataset(&col.ds, col.storage)?;
+        let chunk_len = plan.chunk_len;
+        let n_chunks = col.len.div_ceil(chunk_len) as usize;
+        if col.ds.num_chunks()? != n_chunks {
+            return None; // some chunk was never written (fill values)
+        }
+        let missing = StoredChunk {
+            addr: u64::MAX,
+            size: 0,
+            mask: 0,
+        };
+        let mut chunks = vec![missing; n_chunks];
+        for i in 0..n_chunks {
+            let info = col.ds.chunk_info(i)?;
+            let first = *info.offset.first()?;
+            let c = (first / chunk_len) as usize;
+            if first % chunk_len != 0 || c >= n_chunks || info.size == 0 {
+                return None;
+            }
+            chunks[c] = StoredChunk {
+                addr: info.addr,
+                size: info.size,
+                mask: info.filter_mask,
+            };
+        }
+        if chunks.iter().any(|c| c.addr == u64::MAX) {
+            return None;
+        }
+        Some(Placement::Filtered { plan, chunks })
+    }
+
+    /// Elements per chunk, for chunked columns.
+    fn chunk_len(&self) -> Option<u64> {
+        match &self.placement {
+            Placement::Contiguous { .. } => None,
+            Placement::Chunked { chunk_len, .. } => Some(*chunk_len),
+            Placement::Filtered { plan, .. } => Some(plan.chunk_len),
+        }
     }
 
     /// Reads values `range` into `out` (its stored type, reused allocation).
@@ -138,6 +211,46 @@ impl DirectColumn {
                     at = hi;
                 }
             }
+            Placement::Filtered { plan, chunks } => STORED.with(|cell| {
+                let (stored, whole) = &mut *cell.borrow_mut();
+                let l = plan.chunk_len;
+                let mut rest = bytes;
+                let mut at = range.start;
+                while at < range.end {
+                    let c = at / l;
+                    let hi = range.end.min((c + 1) * l);
+                    let (dest, tail) = rest.split_at_mut(((hi - at) * es) as usize);
+                    rest = tail;
+                    let chunk = chunks.get(c as usize).copied().ok_or_else(|| {
+                        EventsError::invalid(path, format!("{}: no chunk {c}", self.name))
+                    })?;
+                    stored.resize(chunk.size as usize, 0);
+                    io(chunk.addr, stored)?;
+                    let corrupt = |problem: String| EventsError::CorruptChunk {
+                        path: path.to_path_buf(),
+                        dataset: self.name.clone(),
+                        chunk: c,
+                        offset: chunk.addr,
+                        problem,
+                    };
+                    if at == c * l && hi == (c + 1) * l {
+                        rawchunk::decode_stored(plan, stored, chunk.mask, dest).map_err(corrupt)?;
+                    } else {
+                        // Part of a chunk (a range's ends, the dataset's last chunk): decode
+                        // it whole, keep the part. Not zeroed: decoding writes every byte.
+                        if whole.len() < plan.chunk_bytes() {
+                            whole.resize(plan.chunk_bytes(), 0);
+                        }
+                        let whole = &mut whole[..plan.chunk_bytes()];
+                        rawchunk::decode_stored(plan, stored, chunk.mask, whole)
+                            .map_err(corrupt)?;
+                        let skip = ((at - c * l) * es) as usize;
+                        dest.copy_from_slice(&whole[skip..skip + dest.len()]);
+                    }
+                    at = hi;
+                }
+                Ok::<(), EventsError>(())
+            })?,
         }
         Ok(data)
     }
@@ -145,8 +258,10 @@ impl DirectColumn {
 
 /// A handle that reads events of one file by positioned reads, shareable across threads.
 ///
-/// Made by [`EventReader::direct_columns`](crate::EventReader::direct_columns); covers the
-/// events the reader had not handed out yet ([`Self::events`]).
+/// Made by [`EventReader::direct_columns`](crate::EventReader::direct_columns) (files
+/// without filters) or
+/// [`EventReader::direct_compressed_columns`](crate::EventReader::direct_compressed_columns);
+/// covers the events the reader had not handed out yet ([`Self::events`]).
 #[derive(Debug)]
 pub struct DirectColumns {
     path: PathBuf,
@@ -180,17 +295,18 @@ pub(crate) struct DirectSpec<'a> {
 }
 
 impl DirectColumns {
-    /// A handle for `spec`, or `None` when a column cannot be read directly.
-    pub(crate) fn new(spec: DirectSpec<'_>, userblock: u64) -> Option<Self> {
+    /// A handle for `spec`, or `None` when a column cannot be read directly (compressed
+    /// columns only when `compressed`).
+    pub(crate) fn new(spec: DirectSpec<'_>, userblock: u64, compressed: bool) -> Option<Self> {
         if userblock != 0 {
             return None; // chunk addresses would be relative to the user block's end
         }
         let [t, x, y, p] = spec.cols;
         let cols = [
-            DirectColumn::locate(t)?,
-            DirectColumn::locate(x)?,
-            DirectColumn::locate(y)?,
-            DirectColumn::locate(p)?,
+            DirectColumn::locate(t, compressed)?,
+            DirectColumn::locate(x, compressed)?,
+            DirectColumn::locate(y, compressed)?,
+            DirectColumn::locate(p, compressed)?,
         ];
         let file = std::fs::File::open(spec.path).ok()?;
         Some(Self {
@@ -215,6 +331,24 @@ impl DirectColumns {
     /// The events this handle serves (file indices).
     pub fn events(&self) -> Range<u64> {
         self.events.clone()
+    }
+
+    /// Whether some column is compressed: each read then decodes every chunk it touches,
+    /// whole, on the calling thread, so readers should read whole chunks
+    /// ([`Self::chunk_len`]) and each chunk once.
+    pub fn is_compressed(&self) -> bool {
+        self.cols
+            .iter()
+            .any(|c| matches!(c.placement, Placement::Filtered { .. }))
+    }
+
+    /// Events per chunk when all four columns are chunked alike (`None` otherwise).
+    pub fn chunk_len(&self) -> Option<u64> {
+        let l = self.cols[0].chunk_len()?;
+        self.cols[1..]
+            .iter()
+            .all(|c| c.chunk_len() == Some(l))
+            .then_some(l)
     }
 
     fn check_inside(&self, range: &Range<u64>) -> Result<(), EventsError> {

@@ -91,7 +91,7 @@ impl ChunkPlan {
         })
     }
 
-    fn chunk_bytes(&self) -> usize {
+    pub(crate) fn chunk_bytes(&self) -> usize {
         self.chunk_len as usize * self.elem_size
     }
 }
@@ -170,23 +170,34 @@ fn read_raw(ds: &hdf5::Dataset, offset: u64) -> hdf5::Result<Option<RawChunk>> {
 
 /// Undoes the pipeline of `plan` on one raw chunk, writing exactly `out.len()` bytes.
 fn decode_chunk(plan: &ChunkPlan, raw: &RawChunk, out: &mut [u8]) -> Result<(), String> {
+    decode_stored(plan, &raw.bytes, raw.mask, out)
+}
+
+/// Undoes the pipeline of `plan` on one chunk's stored bytes, whose filter mask (bit i
+/// set: filter i was skipped) is `mask`, writing exactly `out.len()` bytes.
+pub(crate) fn decode_stored(
+    plan: &ChunkPlan,
+    stored: &[u8],
+    mask: u32,
+    out: &mut [u8],
+) -> Result<(), String> {
     let active: Vec<Codec> = plan
         .codecs
         .iter()
         .enumerate()
-        .filter(|(i, _)| raw.mask & (1u32 << i) == 0)
+        .filter(|(i, _)| mask & (1u32 << i) == 0)
         .map(|(_, c)| *c)
         .rev()
         .collect();
     if active.is_empty() {
-        if raw.bytes.len() != out.len() {
+        if stored.len() != out.len() {
             return Err(format!(
                 "stored {} bytes, expected {}",
-                raw.bytes.len(),
+                stored.len(),
                 out.len()
             ));
         }
-        out.copy_from_slice(&raw.bytes);
+        out.copy_from_slice(stored);
         return Ok(());
     }
     let apply = |codec: Codec, src: &[u8], dst: &mut [u8]| -> Result<(), String> {
@@ -207,13 +218,17 @@ fn decode_chunk(plan: &ChunkPlan, raw: &RawChunk, out: &mut [u8]) -> Result<(), 
         }
     };
     match active.as_slice() {
-        [only] => apply(*only, &raw.bytes, out),
+        [only] => apply(*only, stored, out),
         [first, second] => SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
-            scratch.clear();
-            scratch.resize(out.len(), 0);
-            apply(*first, &raw.bytes, &mut scratch)?;
-            apply(*second, &scratch, out)
+            // Not zeroed: both decoders fail unless they write every byte of their output,
+            // so nothing left from an earlier chunk can reach `out`.
+            if scratch.len() < out.len() {
+                scratch.resize(out.len(), 0);
+            }
+            let scratch = &mut scratch[..out.len()];
+            apply(*first, stored, scratch)?;
+            apply(*second, scratch, out)
         }),
         _ => Err("unsupported filter pipeline".to_string()),
     }

@@ -460,6 +460,19 @@ impl EventReader {
     /// The reader does not move: a caller that consumes the events through the handle
     /// seeks the reader to its end ([`Self::seek_index`]) if it goes on using it.
     pub fn direct_columns(&mut self) -> Option<crate::direct::DirectColumns> {
+        self.direct_columns_if(false)
+    }
+
+    /// [`Self::direct_columns`] for a file whose columns are compressed (all four chunked
+    /// alike, at least one compressed with a pipeline eventlab decodes itself): each read
+    /// decodes the chunks it touches on the calling thread. `None` for files without
+    /// compression (use [`Self::direct_columns`]) and whatever that declines.
+    pub fn direct_compressed_columns(&mut self) -> Option<crate::direct::DirectColumns> {
+        self.direct_columns_if(true)
+            .filter(|d| d.is_compressed() && d.chunk_len().is_some())
+    }
+
+    fn direct_columns_if(&mut self, compressed: bool) -> Option<crate::direct::DirectColumns> {
         let Backing::File(cols) = &self.backing else {
             return None;
         };
@@ -481,7 +494,7 @@ impl EventReader {
                 .unwrap_or_default(),
             events: self.pos..self.len,
         };
-        let direct = crate::direct::DirectColumns::new(spec, cols._file.userblock())?;
+        let direct = crate::direct::DirectColumns::new(spec, cols._file.userblock(), compressed)?;
         // Guard against any misplacement: the first and last events must read the same
         // through libhdf5 and directly.
         if self.pos < self.len {

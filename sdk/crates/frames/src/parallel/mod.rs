@@ -1,4 +1,8 @@
-//! Frame generation on several cores for recordings stored without filters.
+//! Frame generation on several cores.
+//!
+//! Compressed recordings (chunked alike in all four columns) go to [`chunks`]: workers
+//! decode whole chunks and frame them in order with the sequential builder. The rest of
+//! this module is about recordings stored without filters.
 //!
 //! Why: on a plain file the I/O floor is a page-cache copy (50 million events in about
 //! 0.055 s on the 2-core benchmark machine), and framing on one core costs that copy plus
@@ -27,17 +31,19 @@
 //!   bad, the error returned is that of the earliest frame with a bad event, naming the
 //!   same event and in the same words as the sequential builder.
 //!
-//! Not taken (the sequential pipeline is used instead): compressed files (their
-//! decompression is already spread over the cores by the reader), a reader with its own
-//! streaming checks on (the pipeline reports the reader's errors, with file indices),
-//! event-count frames with hot pixels (where a frame ends depends on every earlier hot
-//! event), one core, short recordings, and a start offset after the last event.
+//! Not taken (the sequential pipeline is used instead): a reader with its own streaming
+//! checks on (the pipeline reports the reader's errors, with file indices), compressed
+//! files chunked differently per column or with a filter eventlab does not decode itself,
+//! plain files with event-count frames and hot pixels (where a frame ends depends on every
+//! earlier hot event; the compressed path handles them), one core, short recordings, and
+//! a start offset after the last event.
 //!
 //! When an error is returned, the sink has been given the frames before the first bad
 //! event's frame, which is not exactly what the sequential builder gives it (that one
 //! stops at the bad event's chunk); a sink's contents after an error are not part of the
 //! contract (the frames file writer discards them).
 
+mod chunks;
 mod plan;
 mod shared;
 mod worker;
@@ -49,7 +55,7 @@ use eventlab_core::EventSource;
 use eventlab_events::{DirectColumns, EventReader};
 
 use crate::generate::{
-    generate_frames_prefetched, layout_for, validate, FrameSink, GenerationStats,
+    generate_frames_prefetched, layout_for, validate, FrameBuilder, FrameSink, GenerationStats,
 };
 use crate::params::{FrameMode, FrameParams};
 use crate::subsample::PlaceSubsampler;
@@ -119,6 +125,15 @@ pub fn generate_frames_parallel_with(
 ) -> Result<GenerationStats, FramesError> {
     let layout = layout_for(reader.info(), params)?;
     validate(params, layout, &hot)?;
+    if let Some((direct, chunk_len)) = compressed_columns(reader, options) {
+        let builder = FrameBuilder::new(params, layout, hot)?;
+        let workers = options.workers.clamp(1, MAX_WORKERS);
+        let stats = chunks::generate_by_chunks(&direct, chunk_len, builder, workers, sink)?;
+        reader
+            .seek_index(direct.events().end)
+            .map_err(FramesError::source)?;
+        return Ok(stats);
+    }
     let Some(direct) = parallel_columns(reader, params, &hot, options) else {
         return generate_frames_prefetched(reader, params, hot, sink);
     };
@@ -140,7 +155,25 @@ pub fn runs_in_parallel(
     hot: &HotPixelSet,
     options: ParallelOptions,
 ) -> bool {
-    parallel_columns(reader, params, hot, options).is_some()
+    compressed_columns(reader, options).is_some()
+        || parallel_columns(reader, params, hot, options).is_some()
+}
+
+/// The positioned-read handle and chunk length for the compressed path
+/// ([`chunks::generate_by_chunks`]), when this run can use it: a compressed file chunked
+/// alike in all four columns, the reader's own checks off, two workers or more, enough
+/// events.
+fn compressed_columns(
+    reader: &mut EventReader,
+    options: ParallelOptions,
+) -> Option<(DirectColumns, u64)> {
+    if options.workers < 2 || reader.stream_checks() {
+        return None;
+    }
+    let direct = reader.direct_compressed_columns()?;
+    let r = direct.events();
+    let chunk_len = direct.chunk_len()?;
+    (r.end - r.start >= options.min_events.max(1)).then_some((direct, chunk_len))
 }
 
 /// The positioned-read handle the workers share, when this run can use them (see the
