@@ -46,9 +46,12 @@ fn a_small_benchmark_measures_every_row_and_numpy_reproduces_the_frames() {
                 "eventlab",
                 "eventlab -> file",
             ];
-            if file == "plain" {
-                tools.extend(["floor, pread", "floor, pread x2"]);
-            }
+            let floors = if file == "plain" {
+                ["floor, pread", "floor, pread x2"]
+            } else {
+                ["floor, large reads", "floor, chunks x2"]
+            };
+            tools.extend(floors);
             for tool in tools {
                 let r = row(&report, file, mode, tool);
                 assert!(
@@ -60,11 +63,13 @@ fn a_small_benchmark_measures_every_row_and_numpy_reproduces_the_frames() {
             assert!(frames.is_some_and(|n| n > 0));
             assert_eq!(row(&report, file, mode, "eventlab pipeline").frames, frames);
             assert_eq!(row(&report, file, mode, "eventlab -> file").frames, frames);
-            let floor = row(&report, file, mode, "floor").note.clone();
-            assert!(
-                floor.starts_with(&format!("{} events", opts.n_events)),
-                "{floor}"
-            );
+            for floor in std::iter::once("floor").chain(floors) {
+                let note = &row(&report, file, mode, floor).note;
+                assert!(
+                    note.starts_with(&format!("{} events", opts.n_events)),
+                    "{note}"
+                );
+            }
             let peer = row(&report, file, mode, "numpy");
             if numpy {
                 assert!(

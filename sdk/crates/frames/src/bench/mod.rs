@@ -12,6 +12,11 @@
 //!   single-thread reads;
 //! - **floor, pread x2** (plain files): the same on two threads, each reading half, shown
 //!   for scale: what reading alone costs when it, too, uses both cores;
+//! - **floor, large reads** and **floor, chunks x2** (compressed files): the same events
+//!   read by the reader in reads of four chunks (its parallel decoding then keeps both
+//!   cores busy to the end of each read), and decoded chunk by chunk by two threads as the
+//!   compressed framing path decodes them; the goal's floor for a compressed file is the
+//!   fastest of its three reads;
 //! - **read + checks**: the same read with the reader's checks on (sensor bounds, time
 //!   order), what any consumer that needs checked events pays;
 //! - **eventlab pipeline**: frames generated in memory by [`generate_frames_prefetched`]
@@ -19,7 +24,8 @@
 //!   path for compressed files and for sources other than eventlab's reader;
 //! - **eventlab**: frames generated in memory as the frames cache generates them
 //!   ([`generate_frames_parallel`]: on plain files every worker reads, checks and counts
-//!   whole frames; compressed files go through the pipeline), each event checked once;
+//!   whole frames; on compressed files every worker decodes whole chunks and frames them
+//!   in order), each event checked once;
 //! - **eventlab → file**: the same, plus writing the frames HDF5 (compressed);
 //! - **numpy**: `bench/numpy_frames.py`, the best honest numpy version (h5py reads the
 //!   columns, one `np.bincount` per group of frames), checked to produce the same frames
@@ -183,11 +189,16 @@ fn open(path: &Path) -> Result<EventReader, FramesError> {
     Ok(reader)
 }
 
-fn read_all<S: EventSource>(mut r: S) -> Result<u64, FramesError> {
-    let mut chunk = EventChunk::with_capacity(DEFAULT_CHUNK_EVENTS);
+fn read_all<S: EventSource>(r: S) -> Result<u64, FramesError> {
+    read_all_in(r, DEFAULT_CHUNK_EVENTS)
+}
+
+/// Reads every event of `r`, `per_read` events per `next_chunk`.
+fn read_all_in<S: EventSource>(mut r: S, per_read: usize) -> Result<u64, FramesError> {
+    let mut chunk = EventChunk::with_capacity(per_read);
     let mut n = 0u64;
     while r
-        .next_chunk(&mut chunk, DEFAULT_CHUNK_EVENTS)
+        .next_chunk(&mut chunk, per_read)
         .map_err(FramesError::source)?
     {
         n += chunk.len() as u64;
@@ -235,6 +246,52 @@ fn read_all_direct(path: &Path, threads: usize) -> Result<u64, FramesError> {
     })
 }
 
+/// Reads every event of a compressed file through `DirectColumns`: `threads` threads each
+/// claim the next chunk (all four columns), read its stored bytes and decode it, as the
+/// compressed framing path does, without framing.
+fn read_all_chunks(path: &Path, threads: usize) -> Result<u64, FramesError> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let direct = open(path)?.direct_compressed_columns().ok_or_else(|| {
+        FramesError::InvalidParams(format!("{}: not a compressed file", path.display()))
+    })?;
+    let all = direct.events();
+    let l = direct.chunk_len().unwrap_or(1).max(1);
+    let (next, end) = (AtomicU64::new(all.start / l), all.end.div_ceil(l));
+    let work = || -> Result<u64, FramesError> {
+        let mut chunk = EventChunk::default();
+        let mut n = 0;
+        loop {
+            let c = next.fetch_add(1, Ordering::Relaxed);
+            if c >= end {
+                return Ok(n);
+            }
+            let range = (c * l).max(all.start)..((c + 1) * l).min(all.end);
+            direct
+                .read_times(range.clone(), &mut chunk.t)
+                .and_then(|()| {
+                    direct.read_values(range.clone(), &mut chunk.x, &mut chunk.y, &mut chunk.p)
+                })
+                .map_err(FramesError::source)?;
+            n += range.end - range.start;
+        }
+    };
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads.max(1)).map(|_| scope.spawn(work)).collect();
+        let mut n = 0;
+        for h in handles {
+            n += h
+                .join()
+                .map_err(|_| FramesError::BadEvents("a reading thread panicked".into()))??;
+        }
+        Ok(n)
+    })
+}
+
+/// Events per read of the "floor, large reads" row: four of the benchmark file's chunks
+/// per column, so the reader's parallel decoding has work for every core to the end of
+/// each read.
+const LARGE_READ_EVENTS: usize = 1 << 20;
+
 /// What a timed Rust step produced.
 enum Outcome {
     /// Events read.
@@ -265,6 +322,16 @@ fn rust_steps<'a>(
                 read_all_direct(file, threads).map(Outcome::Events)
             }));
         }
+    }
+    if open(file)?.direct_compressed_columns().is_some() {
+        tools.push("floor, large reads");
+        steps.push(Box::new(move || {
+            read_all_in(open(file)?, LARGE_READ_EVENTS).map(Outcome::Events)
+        }));
+        tools.push("floor, chunks x2");
+        steps.push(Box::new(move || {
+            read_all_chunks(file, 2).map(Outcome::Events)
+        }));
     }
     tools.push("read + checks");
     steps.push(Box::new(move || {
@@ -426,6 +493,20 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                             if tool.ends_with("x2") { 2 } else { 1 }
                         ),
                     ),
+                    ("floor, large reads", Outcome::Events(n)) => (
+                        None,
+                        format!(
+                            "{n} events read + decompressed (EventReader), \
+                             {LARGE_READ_EVENTS} per read"
+                        ),
+                    ),
+                    ("floor, chunks x2", Outcome::Events(n)) => (
+                        None,
+                        format!(
+                            "{n} events, each of 2 threads decoding whole chunks, \
+                             as the compressed framing path does"
+                        ),
+                    ),
                     (_, Outcome::Events(n)) => (None, format!("{n} events, reader checks on")),
                     ("eventlab pipeline", Outcome::Frames(sink)) => (
                         Some(sink.frames),
@@ -436,9 +517,13 @@ pub fn run_frames_benchmark(opts: &BenchOptions) -> Result<BenchReport, FramesEr
                         (
                             Some(sink.frames),
                             format!(
-                                "{} workers, each reading, checking and counting whole frames \
-                                 (touch {})",
+                                "{} workers, {} (touch {})",
                                 crate::ParallelOptions::default().workers,
+                                if compression == Compression::None {
+                                    "each reading, checking and counting whole frames"
+                                } else {
+                                    "each decoding whole chunks and framing them in order"
+                                },
                                 sink.touched % 10
                             ),
                         )
@@ -534,6 +619,14 @@ impl BenchReport {
     }
 }
 
+/// The rows the goal's floor is the fastest of.
+const FLOOR_ROWS: [&str; 4] = [
+    "floor",
+    "floor, pread",
+    "floor, large reads",
+    "floor, chunks x2",
+];
+
 impl fmt::Display for BenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
@@ -594,14 +687,14 @@ impl fmt::Display for BenchReport {
         }
         writeln!(f, "\ngoals (x eventlab = tool time / eventlab time):")?;
         for (file, mode) in &groups {
-            // The floor is the faster of the two single-thread reads.
-            let floor = [
-                self.seconds(file, mode, "floor"),
-                self.seconds(file, mode, "floor, pread"),
-            ]
-            .into_iter()
-            .flatten()
-            .reduce(f64::min);
+            // The floor is the fastest read: of a plain file, on one thread (the two-thread
+            // read is shown for scale); of a compressed file, whichever way decodes fastest
+            // on every core.
+            let floor_row = FLOOR_ROWS
+                .into_iter()
+                .filter_map(|tool| Some((tool, self.seconds(file, mode, tool)?)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let floor = floor_row.map(|(_, s)| s);
             let Some(e) = self.seconds(file, mode, "eventlab") else {
                 continue;
             };
@@ -619,9 +712,10 @@ impl fmt::Display for BenchReport {
             let fl = floor
                 .map(|fl| {
                     format!(
-                        "eventlab/floor {:.2}x (goal <= 1.3x: {})",
+                        "eventlab/floor {:.2}x (goal <= 1.3x: {}; floor: {})",
                         e / fl,
-                        if e / fl <= 1.3 { "met" } else { "MISSED" }
+                        if e / fl <= 1.3 { "met" } else { "MISSED" },
+                        floor_row.map_or("-", |(tool, _)| tool)
                     )
                 })
                 .unwrap_or_default();
@@ -635,7 +729,7 @@ impl fmt::Display for BenchReport {
             }
             if let (Some(ce), Some(cf), Some(cn)) = (
                 self.cpu(file, mode, "eventlab"),
-                self.cpu(file, mode, "floor"),
+                floor_row.and_then(|(tool, _)| self.cpu(file, mode, tool)),
                 self.cpu(file, mode, "numpy"),
             ) {
                 if ce > 0.0 && cf > 0.0 {
