@@ -33,17 +33,31 @@ const UNSHUFFLE_TILE: usize = 64;
 /// maps every stream to the same L1 cache set and each line is evicted before its next
 /// byte is used. Measured on a 50-million-event gzip file: 0.9-1.25 s CPU for the whole
 /// read with the element-wise loop (unshuffle 69% of it), against ~0.5 s tiled.
+///
+/// On x86-64 whole groups of 16 values go through SSE2 instead (`unshuffle_x86`), and the
+/// tiles only finish the rest.
 fn unshuffle_fixed<const N: usize>(src: &[u8], dst: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    let done = crate::unshuffle_x86::unshuffle_lanes::<N>(src, dst);
+    #[cfg(not(target_arch = "x86_64"))]
+    let done = 0;
+    unshuffle_tiled::<N>(src, dst, done);
+}
+
+/// The values from `from` on of [`unshuffle_fixed`], by tiles (the portable path; on
+/// x86-64 it only finishes what the SSE2 path leaves), and the trailing bytes.
+fn unshuffle_tiled<const N: usize>(src: &[u8], dst: &mut [u8], from: usize) {
     let n = src.len() / N;
     let body = n * N;
     let planes: [&[u8]; N] = std::array::from_fn(|b| &src[b * n..(b + 1) * n]);
-    let tiled = n / UNSHUFFLE_TILE * UNSHUFFLE_TILE;
+    let from = from.min(n);
+    let tiled = from + (n - from) / UNSHUFFLE_TILE * UNSHUFFLE_TILE;
     let mut tile = [[0u8; UNSHUFFLE_TILE]; N];
-    for (t, out) in dst[..tiled * N]
+    for (t, out) in dst[from * N..tiled * N]
         .chunks_exact_mut(UNSHUFFLE_TILE * N)
         .enumerate()
     {
-        let start = t * UNSHUFFLE_TILE;
+        let start = from + t * UNSHUFFLE_TILE;
         for (row, plane) in tile.iter_mut().zip(&planes) {
             row.copy_from_slice(&plane[start..start + UNSHUFFLE_TILE]);
         }
@@ -232,8 +246,10 @@ mod tests {
     /// against the definition: byte `b` of value `i` lies at `b * n + i`.
     #[test]
     fn unshuffle_matches_the_definition_across_tiles() {
-        for size in [2usize, 4, 8] {
-            let n = 3 * UNSHUFFLE_TILE + 5;
+        for (size, n) in [2usize, 4, 8]
+            .into_iter()
+            .flat_map(|s| [0, 1, 15, 16, 17, 33, 3 * UNSHUFFLE_TILE + 5].map(|n| (s, n)))
+        {
             let len = n * size + size - 1;
             let src: Vec<u8> = (0..len).map(|i| (i * 31 % 251) as u8).collect();
             let mut want = vec![0u8; len];
@@ -245,7 +261,15 @@ mod tests {
             want[n * size..].copy_from_slice(&src[n * size..]);
             let mut got = vec![0u8; len];
             unshuffle(&src, &mut got, size);
-            assert_eq!(got, want, "element size {size}");
+            assert_eq!(got, want, "element size {size}, {n} values");
+            // The portable tiled path alone (on x86-64 the SSE2 path does most of it).
+            let mut tiled = vec![0u8; len];
+            match size {
+                2 => unshuffle_tiled::<2>(&src, &mut tiled, 0),
+                4 => unshuffle_tiled::<4>(&src, &mut tiled, 0),
+                _ => unshuffle_tiled::<8>(&src, &mut tiled, 0),
+            }
+            assert_eq!(tiled, want, "tiled, element size {size}, {n} values");
         }
     }
 

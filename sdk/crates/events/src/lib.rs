@@ -30,6 +30,8 @@ mod open;
 mod rawchunk;
 pub mod reader;
 pub mod stream;
+#[cfg(target_arch = "x86_64")]
+mod unshuffle_x86;
 pub mod writer;
 
 pub use direct::DirectColumns;
