@@ -197,30 +197,18 @@ impl DirectColumn {
             Placement::Contiguous { addr } => io(addr + range.start * es, bytes)?,
             Placement::Chunked { chunk_len, addrs } => {
                 let l = *chunk_len;
-                let mut rest = bytes;
-                let mut at = range.start;
-                while at < range.end {
-                    let c = at / l;
-                    let hi = range.end.min((c + 1) * l);
-                    let (dest, tail) = rest.split_at_mut(((hi - at) * es) as usize);
-                    rest = tail;
+                by_chunk(range, l, es, bytes, |c, at, dest| {
                     let addr = addrs.get(c as usize).copied().ok_or_else(|| {
                         EventsError::invalid(path, format!("{}: no chunk {c}", self.name))
                     })?;
-                    io(addr + (at - c * l) * es, dest)?;
-                    at = hi;
-                }
+                    io(addr + (at - c * l) * es, dest)
+                })?;
             }
             Placement::Filtered { plan, chunks } => STORED.with(|cell| {
                 let (stored, whole) = &mut *cell.borrow_mut();
                 let l = plan.chunk_len;
-                let mut rest = bytes;
-                let mut at = range.start;
-                while at < range.end {
-                    let c = at / l;
-                    let hi = range.end.min((c + 1) * l);
-                    let (dest, tail) = rest.split_at_mut(((hi - at) * es) as usize);
-                    rest = tail;
+                by_chunk(range, l, es, bytes, |c, at, dest| {
+                    let hi = at + dest.len() as u64 / es;
                     let chunk = chunks.get(c as usize).copied().ok_or_else(|| {
                         EventsError::invalid(path, format!("{}: no chunk {c}", self.name))
                     })?;
@@ -247,13 +235,34 @@ impl DirectColumn {
                         let skip = ((at - c * l) * es) as usize;
                         dest.copy_from_slice(&whole[skip..skip + dest.len()]);
                     }
-                    at = hi;
-                }
-                Ok::<(), EventsError>(())
+                    Ok(())
+                })
             })?,
         }
         Ok(data)
     }
+}
+
+/// Splits `bytes`, the values of `range` (`es` bytes each), at the boundaries of chunks of
+/// `l` values, and calls `f(chunk, first value, its bytes)` for each piece in order.
+fn by_chunk(
+    range: Range<u64>,
+    l: u64,
+    es: u64,
+    bytes: &mut [u8],
+    mut f: impl FnMut(u64, u64, &mut [u8]) -> Result<(), EventsError>,
+) -> Result<(), EventsError> {
+    let mut rest = bytes;
+    let mut at = range.start;
+    while at < range.end {
+        let c = at / l;
+        let hi = range.end.min((c + 1) * l);
+        let (dest, tail) = rest.split_at_mut(((hi - at) * es) as usize);
+        rest = tail;
+        f(c, at, dest)?;
+        at = hi;
+    }
+    Ok(())
 }
 
 /// A handle that reads events of one file by positioned reads, shareable across threads.

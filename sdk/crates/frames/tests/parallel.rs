@@ -5,81 +5,23 @@
 
 mod common;
 
+use common::parallel::{
+    assert_sink_failures_stop_every_worker, hot_list, mode_matrix, open, options, same_calls,
+    write_standard, Calls, HOT, MODES, SENSOR,
+};
 use common::random_stream;
 use eventlab_core::units::Quantity;
-use eventlab_core::{EventChunk, FrameAccess, MemoryFrames, Place, SensorSize, TimeUnit};
-use eventlab_events::{Compression, EventFileMeta, EventReader, StandardWriter, WriteOptions};
+use eventlab_core::{EventChunk, FrameAccess, MemoryFrames, SensorSize, TimeUnit};
+use eventlab_events::{Compression, EventReader};
 use eventlab_frames::{
     build_frames_file, generate_frames, generate_frames_parallel_with, runs_in_parallel, FrameMode,
-    FrameParams, FrameSink, FramesError, FramesFile, HotPixelParams, HotPixelSet, ParallelOptions,
-    PolarityMode, StartOffset,
+    FrameParams, FramesFile, HotPixelSet, ParallelOptions, PolarityMode, StartOffset,
 };
 use std::path::{Path, PathBuf};
 
-const SENSOR: SensorSize = SensorSize::new(16, 8);
-const HOT: [(u16, u16); 2] = [(3, 1), (15, 7)];
-
 /// Writes `ev` as a standard file without compression, `chunk` events per HDF5 chunk.
 fn write_plain(dir: &Path, name: &str, ev: &EventChunk, chunk: usize) -> PathBuf {
-    let path = dir.join(name);
-    let meta = EventFileMeta {
-        time_unit: TimeUnit::Us,
-        sensor: SENSOR,
-        camera: "test".into(),
-        source_file: String::new(),
-        source_sha256: String::new(),
-    };
-    let options = WriteOptions {
-        compression: Compression::None,
-        chunk_events: chunk,
-    };
-    let mut w = StandardWriter::create_with(&path, &meta, &options).unwrap();
-    w.append(ev).unwrap();
-    w.finish().unwrap();
-    path
-}
-
-fn open(path: &Path) -> EventReader {
-    let mut r = EventReader::open(path).unwrap();
-    r.set_stream_checks(false);
-    r
-}
-
-fn options(workers: usize) -> ParallelOptions {
-    ParallelOptions {
-        workers,
-        min_events: 1,
-    }
-}
-
-/// Records every call a sink gets, window index included.
-#[derive(Debug, Default, PartialEq)]
-struct Calls {
-    places: Vec<Place>,
-    window_index: Vec<u64>,
-    counts: Vec<u32>,
-    narrow_calls: usize,
-}
-
-impl FrameSink for Calls {
-    fn frame(&mut self, place: Place, k: u64, counts: &[u32]) -> Result<(), FramesError> {
-        self.places.push(place);
-        self.window_index.push(k);
-        self.counts.extend_from_slice(counts);
-        Ok(())
-    }
-
-    fn frame_u16(&mut self, place: Place, k: u64, counts: &[u16]) -> Result<(), FramesError> {
-        self.narrow_calls += 1;
-        self.places.push(place);
-        self.window_index.push(k);
-        self.counts.extend(counts.iter().map(|&c| u32::from(c)));
-        Ok(())
-    }
-}
-
-fn same_calls(got: &Calls, want: &Calls) -> bool {
-    got.places == want.places && got.window_index == want.window_index && got.counts == want.counts
+    write_standard(dir, name, ev, Compression::None, chunk)
 }
 
 #[test]
@@ -92,25 +34,7 @@ fn parallel_equals_the_sequential_builder_in_every_mode() {
         write_plain(dir.path(), "a.h5", &ev, 65_536),
         write_plain(dir.path(), "b.h5", &ev, 100_003),
     ];
-    let list = dir.path().join("hot.txt");
-    std::fs::write(&list, "3, 1\n15, 7\n").unwrap();
-    let modes = [
-        // Many empty windows in the silences.
-        FrameMode::TimeWindow { window_ms: 0.05 },
-        FrameMode::TimeWindow { window_ms: 1.0 },
-        // Frames of more than 65,535 events (counted in 32 bits) and of several reads.
-        FrameMode::TimeWindow { window_ms: 3000.0 },
-        FrameMode::EventCount {
-            events_per_frame: 999,
-        },
-        FrameMode::EventCount {
-            events_per_frame: 70_000,
-        },
-        // Longer than the stream: only the partial frame, nothing emitted.
-        FrameMode::EventCount {
-            events_per_frame: 400_000,
-        },
-    ];
+    let list = hot_list(dir.path());
     let offsets = [
         StartOffset::default(),
         StartOffset::AfterFirstEvent(Quantity {
@@ -130,65 +54,43 @@ fn parallel_equals_the_sequential_builder_in_every_mode() {
         (PolarityMode::Split, false, 0.5),
     ];
     let (mut cases, mut empty, mut wide, mut narrow) = (0, 0, 0, 0);
-    for (fi, file) in files.iter().enumerate() {
-        for mode in modes {
-            for offset in offsets {
-                for (si, (polarity, hot, filter)) in settings.into_iter().enumerate() {
-                    if fi == 1 && (si > 0 || offset != StartOffset::default()) {
-                        continue; // the second file checks chunk placement; one setting will do
-                    }
-                    let params = FrameParams {
-                        mode,
-                        start_offset: offset,
-                        polarity,
-                        hot_pixels: HotPixelParams {
-                            list_file: hot.then(|| list.clone()),
-                            detect: None,
-                        },
-                        filter_places_sec: filter,
-                    };
-                    let hot_set = if hot {
-                        HotPixelSet::from_pixels(SENSOR, &HOT).unwrap()
-                    } else {
-                        HotPixelSet::empty(SENSOR)
-                    };
-                    let mut want = Calls::default();
-                    let want_stats =
-                        generate_frames(&mut open(file), &params, hot_set.clone(), &mut want)
-                            .unwrap();
-                    let counted_with_hot = hot && matches!(mode, FrameMode::EventCount { .. });
-                    for workers in [2, 3] {
-                        let mut reader = open(file);
-                        assert_eq!(
-                            runs_in_parallel(&mut reader, &params, &hot_set, options(workers)),
-                            !counted_with_hot,
-                            "{params:?}"
-                        );
-                        let mut got = Calls::default();
-                        let got_stats = generate_frames_parallel_with(
-                            &mut reader,
-                            &params,
-                            hot_set.clone(),
-                            &mut got,
-                            options(workers),
-                        )
-                        .unwrap();
-                        assert_eq!(got_stats, want_stats, "{params:?}, {workers} workers");
-                        assert!(
-                            same_calls(&got, &want),
-                            "frames differ for {params:?}, {workers} workers"
-                        );
-                        assert_eq!(reader.position(), reader.len());
-                        if !counted_with_hot {
-                            narrow += got.narrow_calls;
-                            wide += got.places.len() - got.narrow_calls;
-                        }
-                    }
-                    empty += want.places.iter().filter(|p| p.n_events == 0).count();
-                    cases += 1;
-                }
+    for (fi, params, hot_set) in mode_matrix(files.len(), &MODES, &offsets, &settings, &list) {
+        let file = &files[fi];
+        let hot = params.hot_pixels.list_file.is_some();
+        let mode = params.mode;
+        let mut want = Calls::default();
+        let want_stats =
+            generate_frames(&mut open(file), &params, hot_set.clone(), &mut want).unwrap();
+        let counted_with_hot = hot && matches!(mode, FrameMode::EventCount { .. });
+        for workers in [2, 3] {
+            let mut reader = open(file);
+            assert_eq!(
+                runs_in_parallel(&mut reader, &params, &hot_set, options(workers)),
+                !counted_with_hot,
+                "{params:?}"
+            );
+            let mut got = Calls::default();
+            let got_stats = generate_frames_parallel_with(
+                &mut reader,
+                &params,
+                hot_set.clone(),
+                &mut got,
+                options(workers),
+            )
+            .unwrap();
+            assert_eq!(got_stats, want_stats, "{params:?}, {workers} workers");
+            assert!(
+                same_calls(&got, &want),
+                "frames differ for {params:?}, {workers} workers"
+            );
+            assert_eq!(reader.position(), reader.len());
+            if !counted_with_hot {
+                narrow += got.narrow_calls;
+                wide += got.places.len() - got.narrow_calls;
             }
         }
+        empty += want.places.iter().filter(|p| p.n_events == 0).count();
+        cases += 1;
     }
     assert!(cases >= 90, "{cases}");
     assert!(empty >= 100, "empty windows: {empty}");
@@ -355,29 +257,6 @@ fn bad_events_are_named_like_the_sequential_builder_names_them() {
     }
 }
 
-/// A sink that fails, or panics, at frame 40.
-struct Failing {
-    seen: usize,
-    panic: bool,
-}
-
-impl FrameSink for Failing {
-    fn frame(&mut self, _: Place, _: u64, _: &[u32]) -> Result<(), FramesError> {
-        self.seen += 1;
-        if self.seen == 40 {
-            if self.panic {
-                panic!("sink panics on purpose");
-            }
-            return Err(FramesError::InvalidParams("the sink is full".into()));
-        }
-        Ok(())
-    }
-
-    fn frame_u16(&mut self, p: Place, k: u64, _: &[u16]) -> Result<(), FramesError> {
-        self.frame(p, k, &[])
-    }
-}
-
 /// The sink's error ends the run with that error, and a panicking sink neither hangs the
 /// other workers nor goes unnoticed: the panic reaches the caller, as from the sequential
 /// builder.
@@ -386,42 +265,7 @@ fn a_failing_or_panicking_sink_stops_every_worker() {
     let dir = tempfile::tempdir().unwrap();
     let ev = random_stream(9, 100_000, SENSOR, &[]);
     let file = write_plain(dir.path(), "s.h5", &ev, 65_536);
-    for params in [FrameParams::time_window(1.0), FrameParams::event_count(500)] {
-        let mut sink = Failing {
-            seen: 0,
-            panic: false,
-        };
-        let e = generate_frames_parallel_with(
-            &mut open(&file),
-            &params,
-            HotPixelSet::empty(SENSOR),
-            &mut sink,
-            options(3),
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("the sink is full"), "{e}");
-        assert_eq!(sink.seen, 40, "frames after the failure were given");
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            let mut sink = Failing {
-                seen: 0,
-                panic: true,
-            };
-            generate_frames_parallel_with(
-                &mut open(&file),
-                &params,
-                HotPixelSet::empty(SENSOR),
-                &mut sink,
-                options(3),
-            )
-        }));
-        let panic = outcome.expect_err("the sink's panic must reach the caller");
-        let text = panic
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| panic.downcast_ref::<String>().cloned())
-            .unwrap_or_default();
-        assert!(text.contains("on purpose"), "{text}");
-    }
+    assert_sink_failures_stop_every_worker(&file);
 }
 
 /// Several bad events in one file: every path (sequential, prefetching, parallel on 2 and

@@ -6,70 +6,23 @@
 
 mod common;
 
+use common::parallel::{
+    assert_sink_failures_stop_every_worker, hot_list, mode_matrix, open, options, same_calls,
+    write_standard, Calls, HOT, MODES, SENSOR,
+};
 use common::random_stream;
 use eventlab_core::units::Quantity;
-use eventlab_core::{EventChunk, Place, SensorSize, TimeUnit};
-use eventlab_events::{
-    Compression, EventFileMeta, EventReader, LayoutMapping, StandardWriter, WriteOptions,
-};
+use eventlab_core::{EventChunk, TimeUnit};
+use eventlab_events::{Compression, EventReader, LayoutMapping};
 use eventlab_frames::{
-    generate_frames, generate_frames_parallel_with, runs_in_parallel, FrameMode, FrameParams,
-    FrameSink, FramesError, HotPixelParams, HotPixelSet, ParallelOptions, PolarityMode,
-    StartOffset,
+    generate_frames, generate_frames_parallel_with, runs_in_parallel, FrameParams, HotPixelSet,
+    PolarityMode, StartOffset,
 };
 use std::path::{Path, PathBuf};
 
-const SENSOR: SensorSize = SensorSize::new(16, 8);
-const HOT: [(u16, u16); 2] = [(3, 1), (15, 7)];
-
 /// Writes `ev` as a standard file with shuffle + deflate, `chunk` events per HDF5 chunk.
 fn write_gzip(dir: &Path, name: &str, ev: &EventChunk, chunk: usize) -> PathBuf {
-    let path = dir.join(name);
-    let meta = EventFileMeta {
-        time_unit: TimeUnit::Us,
-        sensor: SENSOR,
-        camera: "test".into(),
-        source_file: String::new(),
-        source_sha256: String::new(),
-    };
-    let options = WriteOptions {
-        compression: Compression::Deflate { level: 1 },
-        chunk_events: chunk,
-    };
-    let mut w = StandardWriter::create_with(&path, &meta, &options).unwrap();
-    w.append(ev).unwrap();
-    w.finish().unwrap();
-    path
-}
-
-fn open(path: &Path) -> EventReader {
-    let mut r = EventReader::open(path).unwrap();
-    r.set_stream_checks(false);
-    r
-}
-
-fn options(workers: usize) -> ParallelOptions {
-    ParallelOptions {
-        workers,
-        min_events: 1,
-    }
-}
-
-/// Records every call a sink gets, window index included.
-#[derive(Debug, Default, PartialEq)]
-struct Calls {
-    places: Vec<Place>,
-    window_index: Vec<u64>,
-    counts: Vec<u32>,
-}
-
-impl FrameSink for Calls {
-    fn frame(&mut self, place: Place, k: u64, counts: &[u32]) -> Result<(), FramesError> {
-        self.places.push(place);
-        self.window_index.push(k);
-        self.counts.extend_from_slice(counts);
-        Ok(())
-    }
+    write_standard(dir, name, ev, Compression::Deflate { level: 1 }, chunk)
 }
 
 #[test]
@@ -82,22 +35,7 @@ fn compressed_files_give_the_sequential_frames_in_every_mode() {
         write_gzip(dir.path(), "a.h5", &ev, 4_096),
         write_gzip(dir.path(), "b.h5", &ev, 100_003),
     ];
-    let list = dir.path().join("hot.txt");
-    std::fs::write(&list, "3, 1\n15, 7\n").unwrap();
-    let modes = [
-        FrameMode::TimeWindow { window_ms: 0.05 },
-        FrameMode::TimeWindow { window_ms: 1.0 },
-        FrameMode::TimeWindow { window_ms: 3000.0 },
-        FrameMode::EventCount {
-            events_per_frame: 999,
-        },
-        FrameMode::EventCount {
-            events_per_frame: 70_000,
-        },
-        FrameMode::EventCount {
-            events_per_frame: 400_000,
-        },
-    ];
+    let list = hot_list(dir.path());
     let offsets = [
         StartOffset::default(),
         StartOffset::AfterFirstEvent(Quantity {
@@ -111,60 +49,36 @@ fn compressed_files_give_the_sequential_frames_in_every_mode() {
         (PolarityMode::Split, true, 0.004),
     ];
     let (mut cases, mut empty) = (0, 0);
-    for (fi, file) in files.iter().enumerate() {
-        for mode in modes {
-            for offset in offsets {
-                for (si, (polarity, hot, filter)) in settings.into_iter().enumerate() {
-                    if fi == 1 && (si > 0 || offset != StartOffset::default()) {
-                        continue; // the second file checks chunk placement; one setting will do
-                    }
-                    let params = FrameParams {
-                        mode,
-                        start_offset: offset,
-                        polarity,
-                        hot_pixels: HotPixelParams {
-                            list_file: hot.then(|| list.clone()),
-                            detect: None,
-                        },
-                        filter_places_sec: filter,
-                    };
-                    let hot_set = if hot {
-                        HotPixelSet::from_pixels(SENSOR, &HOT).unwrap()
-                    } else {
-                        HotPixelSet::empty(SENSOR)
-                    };
-                    let mut want = Calls::default();
-                    let want_stats =
-                        generate_frames(&mut open(file), &params, hot_set.clone(), &mut want)
-                            .unwrap();
-                    for workers in [2, 3] {
-                        let mut reader = open(file);
-                        // Event counts with hot pixels too: the builder frames every chunk.
-                        assert!(
-                            runs_in_parallel(&mut reader, &params, &hot_set, options(workers)),
-                            "{params:?}"
-                        );
-                        let mut got = Calls::default();
-                        let got_stats = generate_frames_parallel_with(
-                            &mut reader,
-                            &params,
-                            hot_set.clone(),
-                            &mut got,
-                            options(workers),
-                        )
-                        .unwrap();
-                        assert_eq!(got_stats, want_stats, "{params:?}, {workers} workers");
-                        assert!(
-                            got == want,
-                            "frames differ for {params:?}, {workers} workers"
-                        );
-                        assert_eq!(reader.position(), reader.len());
-                    }
-                    empty += want.places.iter().filter(|p| p.n_events == 0).count();
-                    cases += 1;
-                }
-            }
+    for (fi, params, hot_set) in mode_matrix(files.len(), &MODES, &offsets, &settings, &list) {
+        let file = &files[fi];
+        let mut want = Calls::default();
+        let want_stats =
+            generate_frames(&mut open(file), &params, hot_set.clone(), &mut want).unwrap();
+        for workers in [2, 3] {
+            let mut reader = open(file);
+            // Event counts with hot pixels too: the builder frames every chunk.
+            assert!(
+                runs_in_parallel(&mut reader, &params, &hot_set, options(workers)),
+                "{params:?}"
+            );
+            let mut got = Calls::default();
+            let got_stats = generate_frames_parallel_with(
+                &mut reader,
+                &params,
+                hot_set.clone(),
+                &mut got,
+                options(workers),
+            )
+            .unwrap();
+            assert_eq!(got_stats, want_stats, "{params:?}, {workers} workers");
+            assert!(
+                same_calls(&got, &want),
+                "frames differ for {params:?}, {workers} workers"
+            );
+            assert_eq!(reader.position(), reader.len());
         }
+        empty += want.places.iter().filter(|p| p.n_events == 0).count();
+        cases += 1;
     }
     assert!(cases >= 40, "{cases}");
     assert!(empty >= 100, "empty windows: {empty}");
@@ -266,7 +180,7 @@ fn foreign_compressed_layouts_give_the_sequential_frames() {
                 generate_frames_parallel_with(&mut reader, &params, hot(), &mut got, options(2))
                     .unwrap();
             assert_eq!(got_stats, want_stats, "lzf {lzf}");
-            assert!(got == want, "lzf {lzf}: frames differ");
+            assert!(same_calls(&got, &want), "lzf {lzf}: frames differ");
             assert!(want.places.len() > 20);
         }
     }
@@ -414,25 +328,6 @@ fn a_corrupt_chunk_is_reported_like_the_reader_reports_it() {
     }
 }
 
-/// A sink that fails, or panics, at frame 40.
-struct Failing {
-    seen: usize,
-    panic: bool,
-}
-
-impl FrameSink for Failing {
-    fn frame(&mut self, _: Place, _: u64, _: &[u32]) -> Result<(), FramesError> {
-        self.seen += 1;
-        if self.seen == 40 {
-            if self.panic {
-                panic!("sink panics on purpose");
-            }
-            return Err(FramesError::InvalidParams("the sink is full".into()));
-        }
-        Ok(())
-    }
-}
-
 /// The sink's error ends the run with that error and no frame after it; a panicking sink
 /// neither hangs the other workers nor goes unnoticed.
 #[test]
@@ -440,40 +335,5 @@ fn a_failing_or_panicking_sink_stops_every_worker_on_compressed_files() {
     let dir = tempfile::tempdir().unwrap();
     let ev = random_stream(49, 100_000, SENSOR, &[]);
     let file = write_gzip(dir.path(), "s.h5", &ev, 4_096);
-    for params in [FrameParams::time_window(1.0), FrameParams::event_count(500)] {
-        let mut sink = Failing {
-            seen: 0,
-            panic: false,
-        };
-        let e = generate_frames_parallel_with(
-            &mut open(&file),
-            &params,
-            HotPixelSet::empty(SENSOR),
-            &mut sink,
-            options(3),
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("the sink is full"), "{e}");
-        assert_eq!(sink.seen, 40, "frames after the failure were given");
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            let mut sink = Failing {
-                seen: 0,
-                panic: true,
-            };
-            generate_frames_parallel_with(
-                &mut open(&file),
-                &params,
-                HotPixelSet::empty(SENSOR),
-                &mut sink,
-                options(3),
-            )
-        }));
-        let panic = outcome.expect_err("the sink's panic must reach the caller");
-        let text = panic
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| panic.downcast_ref::<String>().cloned())
-            .unwrap_or_default();
-        assert!(text.contains("on purpose"), "{text}");
-    }
+    assert_sink_failures_stop_every_worker(&file);
 }

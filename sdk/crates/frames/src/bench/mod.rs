@@ -21,7 +21,8 @@
 //!   order), what any consumer that needs checked events pays;
 //! - **eventlab pipeline**: frames generated in memory by [`generate_frames_prefetched`]
 //!   (one thread reads and checks time order, another checks values and counts), the
-//!   path for compressed files and for sources other than eventlab's reader;
+//!   path for sources other than eventlab's reader and for readers with their own checks
+//!   on;
 //! - **eventlab**: frames generated in memory as the frames cache generates them
 //!   ([`generate_frames_parallel`]: on plain files every worker reads, checks and counts
 //!   whole frames; on compressed files every worker decodes whole chunks and frames them

@@ -2,6 +2,8 @@
 //! reference implementation of the frame rules in `eventlab_frames::params`.
 #![allow(dead_code)]
 
+pub mod parallel;
+
 use eventlab_core::{EventChunk, MemoryFrames, Place, SensorSize};
 use eventlab_frames::{FrameMode, FrameParams, PolarityMode};
 use rand::{Rng, SeedableRng};
