@@ -1,5 +1,5 @@
-//! Reading unfiltered event columns straight from the file with positioned reads, from
-//! any number of threads at once.
+//! Reading event columns straight from the file with positioned reads, from any number of
+//! threads at once.
 //!
 //! Why: every libhdf5 call runs under hdf5-metno's global lock, so two threads reading the
 //! same recording through libhdf5 take turns. For datasets stored without filters the bytes
@@ -17,9 +17,9 @@
 //! streaming checks are on, the same checks as [`EventReader`](crate::EventReader)'s
 //! streamed reads, so a chunk read here equals the chunk `next_chunk` hands out for the same
 //! range and a bad event gets the same error. Anything this module cannot place exactly
-//! (filters, big-endian or compound types, unallocated chunks, a user block, a sample that
-//! reads differently from libhdf5) makes the reader decline, and callers use the ordinary
-//! path.
+//! (filters the `rawchunk` decoder does not handle, big-endian or compound types,
+//! unallocated chunks, a user block, a sample that reads differently from libhdf5) makes
+//! the reader decline, and callers use the ordinary path.
 
 use crate::column::{Column, ColumnData};
 use crate::convert::{self, Ctx, TimeScale};
@@ -95,20 +95,13 @@ impl DirectColumn {
             if col.ds.num_chunks()? != n_chunks {
                 return None; // some chunk was never written (fill values)
             }
-            let mut addrs = vec![u64::MAX; n_chunks];
-            for i in 0..n_chunks {
-                let info = col.ds.chunk_info(i)?;
-                let first = *info.offset.first()?;
-                let c = (first / chunk_len) as usize;
-                let whole = chunk_len * col.storage.size() as u64;
-                if first % chunk_len != 0 || c >= n_chunks || info.size != whole {
-                    return None;
-                }
-                addrs[c] = info.addr;
-            }
-            if addrs.contains(&u64::MAX) {
-                return None;
-            }
+            let whole = chunk_len * col.storage.size() as u64;
+            let addrs = (0..n_chunks as u64)
+                .map(|c| match rawchunk::stored_chunk(&col.ds, c * chunk_len) {
+                    Ok(Some((addr, size, _))) if size == whole => Some(addr),
+                    _ => None,
+                })
+                .collect::<Option<Vec<u64>>>()?;
             Placement::Chunked { chunk_len, addrs }
         } else {
             if col.len == 0 {
@@ -134,28 +127,17 @@ impl DirectColumn {
         if col.ds.num_chunks()? != n_chunks {
             return None; // some chunk was never written (fill values)
         }
-        let missing = StoredChunk {
-            addr: u64::MAX,
-            size: 0,
-            mask: 0,
-        };
-        let mut chunks = vec![missing; n_chunks];
-        for i in 0..n_chunks {
-            let info = col.ds.chunk_info(i)?;
-            let first = *info.offset.first()?;
-            let c = (first / chunk_len) as usize;
-            if first % chunk_len != 0 || c >= n_chunks || info.size == 0 {
-                return None;
-            }
-            chunks[c] = StoredChunk {
-                addr: info.addr,
-                size: info.size,
-                mask: info.filter_mask,
-            };
-        }
-        if chunks.iter().any(|c| c.addr == u64::MAX) {
-            return None;
-        }
+        // A stored chunk larger than its decoded size plus deflate's worst-case overhead is
+        // not one libhdf5 wrote; declining it bounds every read buffer.
+        let most = plan.chunk_bytes() as u64 * 2 + 1024;
+        let chunks = (0..n_chunks as u64)
+            .map(|c| match rawchunk::stored_chunk(&col.ds, c * chunk_len) {
+                Ok(Some((addr, size, mask))) if size <= most => {
+                    Some(StoredChunk { addr, size, mask })
+                }
+                _ => None,
+            })
+            .collect::<Option<Vec<StoredChunk>>>()?;
         Some(Placement::Filtered { plan, chunks })
     }
 

@@ -132,6 +132,31 @@ struct Task<'a> {
     keep: bool,
 }
 
+/// Where the chunk starting at element `offset` is stored: (byte address, stored size,
+/// filter mask), or `None` if it was never written. A lookup by coordinate walks the chunk
+/// index's tree, not every chunk before it as a lookup by chunk number does, so placing
+/// all of a dataset's chunks stays linear in their number.
+pub(crate) fn stored_chunk(
+    ds: &hdf5::Dataset,
+    offset: u64,
+) -> hdf5::Result<Option<(u64, u64, u32)>> {
+    use hdf5_sys::h5::{haddr_t, hsize_t, HADDR_UNDEF};
+    hdf5::sync::sync(|| unsafe {
+        let off: [hsize_t; 1] = [offset as hsize_t];
+        let mut mask: u32 = 0;
+        let mut addr: haddr_t = 0;
+        let mut size: hsize_t = 0;
+        hdf5::h5check(hdf5_sys::h5d::H5Dget_chunk_info_by_coord(
+            ds.id(),
+            off.as_ptr(),
+            &mut mask,
+            &mut addr,
+            &mut size,
+        ))?;
+        Ok((addr != HADDR_UNDEF && size != 0).then_some((addr as u64, size as u64, mask)))
+    })
+}
+
 /// Copies the compressed bytes of the chunk starting at element `offset`, or `None` if the
 /// chunk was never written (HDF5 would return the fill value).
 fn read_raw(ds: &hdf5::Dataset, offset: u64) -> hdf5::Result<Option<RawChunk>> {

@@ -466,8 +466,16 @@ impl EventReader {
     /// [`Self::direct_columns`] for a file whose columns are compressed (all four chunked
     /// alike, at least one compressed with a pipeline eventlab decodes itself): each read
     /// decodes the chunks it touches on the calling thread. `None` for files without
-    /// compression (use [`Self::direct_columns`]) and whatever that declines.
+    /// compression (use [`Self::direct_columns`]), for columns chunked differently, and
+    /// for whatever [`crate::direct`] cannot place exactly.
     pub fn direct_compressed_columns(&mut self) -> Option<crate::direct::DirectColumns> {
+        let Backing::File(cols) = &self.backing else {
+            return None;
+        };
+        let columns = [&cols.t, &cols.x, &cols.y, &cols.p];
+        if columns.iter().all(|c| c.ds.filters().is_empty()) {
+            return None; // cheap: no handle is built for a plain file
+        }
         self.direct_columns_if(true)
             .filter(|d| d.is_compressed() && d.chunk_len().is_some())
     }

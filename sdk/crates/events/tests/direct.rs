@@ -148,3 +148,52 @@ fn a_corrupt_compressed_chunk_is_named_with_its_dataset_and_offset() {
     assert!(e.contains("/events/y") || e.contains("events/y"), "{e}");
     assert!(e.contains(&info.addr.to_string()), "{e}");
 }
+
+/// LZF gives up on data it cannot shrink, and libhdf5 then stores the chunk raw with the
+/// filter marked skipped in the chunk's mask: direct reads honour the mask.
+#[test]
+fn chunks_stored_with_a_skipped_filter_read_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let ev = random_stream(11, 2_000, SENSOR);
+    let path = dir.path().join("lzf.h5");
+    {
+        let f = hdf5::File::create(&path).unwrap();
+        f.create_group("events").unwrap();
+        // Rising timestamps whose five low bytes are noise, in chunks of 8 (64 bytes): LZF
+        // finds no three equal bytes to refer back to, so it cannot shrink such a chunk.
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let t_ns: Vec<u64> = (0..ev.len() as u64)
+            .map(|i| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (i << 40) | (s & 0xFF_FFFF_FFFF)
+            })
+            .collect();
+        let p: Vec<bool> = ev.p.iter().map(|&p| p == 1).collect();
+        let lzf = || f.new_dataset_builder().chunk(8).lzf();
+        lzf().with_data(&ev.x).create("events/x").unwrap();
+        lzf().with_data(&ev.y).create("events/y").unwrap();
+        lzf().with_data(&t_ns).create("events/t").unwrap();
+        lzf().with_data(&p).create("events/p").unwrap();
+    }
+    let skipped = {
+        let f = hdf5::File::open(&path).unwrap();
+        let ds = f.dataset("events/t").unwrap();
+        (0..ds.num_chunks().unwrap())
+            .filter(|&i| ds.chunk_info(i).unwrap().filter_mask != 0)
+            .count()
+    };
+    assert!(skipped > 0, "no chunk was stored with its filter skipped");
+    let mut mapping = eventlab_events::LayoutMapping::eventlab_v0();
+    mapping.sensor = Some(SENSOR);
+    let mut reader = EventReader::open_with(&path, &mapping).unwrap();
+    reader.set_stream_checks(false);
+    let direct = reader
+        .direct_compressed_columns()
+        .expect("a compressed handle");
+    let want = reader.read_range(0..ev.len() as u64).unwrap();
+    let mut got = EventChunk::default();
+    direct.read(0..ev.len() as u64, &mut got).unwrap();
+    assert_eq!(got, want);
+}

@@ -10,15 +10,22 @@
 //! reads its stored bytes with a positioned read and decodes it without the libhdf5 lock
 //! ([`DirectColumns`]), then, when the chunk's turn comes, frames it with the one shared
 //! sequential [`FrameBuilder`] on the same core while the events are still in its caches.
-//! The other workers decode the next chunks meanwhile; a worker holds one decoded chunk at
-//! a time, so memory is one chunk per worker whatever the recording's length.
+//! The other workers decode the next chunks meanwhile; a worker holds one claim (a few
+//! whole chunks, at least `READ_EVENTS` events) at a time, so memory is a few chunks per
+//! worker whatever the recording's length.
 //!
 //! The builder sees every event, in stream order, exactly as [`generate_frames`] feeds it,
-//! so frames, places, statistics and errors (the first bad event of the stream, checked
-//! by the builder) are the sequential builder's by construction; only the chunk
-//! boundaries differ, and the builder's output does not depend on them. A chunk that cannot
-//! be read or decoded reports its error when its turn comes, after every earlier chunk has
-//! been framed, as the sequential reader would.
+//! so frames, places and statistics are the sequential builder's by construction; only the
+//! chunk boundaries differ, and the builder's output does not depend on them.
+//!
+//! Errors: the first failure in stream order is reported — a bad event (checked by the
+//! builder, named as the sequential builder names it), or a claim that cannot be read,
+//! decoded or converted (reported at its turn, after every earlier claim was framed).
+//! With one fault in a recording (or none in the same 2^18 events as another) that is the
+//! error [`generate_frames`] reports. It reads 2^18 events at a time, decoding and
+//! converting all of them before checking any, so when such a read holds a bad event and,
+//! later in it, a corrupt chunk or a value no conversion accepts, it reports the later
+//! fault; this path reports the earlier one.
 //!
 //! [`generate_frames`]: crate::generate_frames
 

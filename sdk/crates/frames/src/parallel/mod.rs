@@ -1,6 +1,6 @@
 //! Frame generation on several cores.
 //!
-//! Compressed recordings (chunked alike in all four columns) go to [`chunks`]: workers
+//! Compressed recordings (chunked alike in all four columns) go to `chunks`: workers
 //! decode whole chunks and frame them in order with the sequential builder. The rest of
 //! this module is about recordings stored without filters.
 //!
@@ -32,11 +32,12 @@
 //!   same event and in the same words as the sequential builder.
 //!
 //! Not taken (the sequential pipeline is used instead): a reader with its own streaming
-//! checks on (the pipeline reports the reader's errors, with file indices), compressed
-//! files chunked differently per column or with a filter eventlab does not decode itself,
-//! plain files with event-count frames and hot pixels (where a frame ends depends on every
-//! earlier hot event; the compressed path handles them), one core, short recordings, and
-//! a start offset after the last event.
+//! checks on (the pipeline reports the reader's errors, with file indices), one core,
+//! short recordings; for compressed files, columns chunked differently, chunks longer than
+//! 2^20 events or fewer than two, a pipeline the `rawchunk` decoder does not handle
+//! (shuffle alone, other filters), unwritten chunks, a user block; for plain files,
+//! event-count frames with hot pixels (where a frame ends depends on every earlier hot
+//! event; the compressed path handles them) and a start offset after the last event.
 //!
 //! When an error is returned, the sink has been given the frames before the first bad
 //! event's frame, which is not exactly what the sequential builder gives it (that one
@@ -73,6 +74,12 @@ pub const MIN_PARALLEL_EVENTS: u64 = 1 << 20;
 /// can be claimed, so more workers than this would mostly wait for the chain.
 const MAX_WORKERS: usize = 4;
 
+/// Compressed files with longer chunks are framed by the pipeline: a worker of the
+/// compressed path holds about 30 bytes per event of a chunk (the decoded events, the
+/// stored bytes, a decoded chunk for partial reads, the decoder's scratch), so 2^20-event
+/// chunks cost about 30 MB per worker.
+const MAX_CHUNK_EVENTS: u64 = 1 << 20;
+
 /// Events per positioned read (the values of one read stay in the worker's L2 cache).
 pub const READ_EVENTS: u64 = 1 << 16;
 const PIECE: u64 = READ_EVENTS;
@@ -102,9 +109,10 @@ impl Default for ParallelOptions {
     }
 }
 
-/// Generates the frames of the events `reader` has not handed out yet, on every core when
-/// the file allows it (see the module doc), else through [`generate_frames_prefetched`].
-/// Same frames, places, statistics and errors either way. On success the reader is at the
+/// Generates the frames of the events `reader` has not handed out yet, on up to four cores
+/// when the file allows it (see the module doc), else through [`generate_frames_prefetched`].
+/// Same frames, places and statistics either way, and the same errors but for the case
+/// the `chunks` module doc describes. On success the reader is at the
 /// end of the stream; after an error its position is unspecified.
 pub fn generate_frames_parallel(
     reader: &mut EventReader,
@@ -148,7 +156,8 @@ pub fn generate_frames_parallel_with(
 }
 
 /// Whether [`generate_frames_parallel_with`] would frame the rest of `reader` on several
-/// workers (it still falls back when every event lies before the start tick).
+/// workers (on a plain file it still falls back when every event lies before the start
+/// tick).
 pub fn runs_in_parallel(
     reader: &mut EventReader,
     params: &FrameParams,
@@ -159,10 +168,10 @@ pub fn runs_in_parallel(
         || parallel_columns(reader, params, hot, options).is_some()
 }
 
-/// The positioned-read handle and chunk length for the compressed path
+/// The positioned-read handle and the events per claim for the compressed path
 /// ([`chunks::generate_by_chunks`]), when this run can use it: a compressed file chunked
-/// alike in all four columns, the reader's own checks off, two workers or more, enough
-/// events.
+/// alike in all four columns, in chunks of at most [`MAX_CHUNK_EVENTS`], at least two of
+/// them; the reader's own checks off, two workers or more, enough events.
 fn compressed_columns(
     reader: &mut EventReader,
     options: ParallelOptions,
@@ -172,8 +181,13 @@ fn compressed_columns(
     }
     let direct = reader.direct_compressed_columns()?;
     let r = direct.events();
-    let chunk_len = direct.chunk_len()?;
-    (r.end - r.start >= options.min_events.max(1)).then_some((direct, chunk_len))
+    let chunk_len = direct.chunk_len()?.max(1);
+    let chunks = r.end.div_ceil(chunk_len) - r.start / chunk_len;
+    let fits = chunk_len <= MAX_CHUNK_EVENTS && chunks >= 2;
+    // Claims of whole chunks, at least READ_EVENTS events each (small chunks would
+    // otherwise cost a turn of the turnstile every few events).
+    let claim = chunk_len * READ_EVENTS.div_ceil(chunk_len);
+    (fits && r.end - r.start >= options.min_events.max(1)).then_some((direct, claim))
 }
 
 /// The positioned-read handle the workers share, when this run can use them (see the
