@@ -16,6 +16,7 @@
 
 use eventlab_core::{EventChunk, EventSource, MemoryFrames, Place, SensorSize, TimeUnit};
 
+use crate::accumulator::Accumulator;
 use crate::check::{self, ChunkChecker, Fault};
 use crate::hot_pixels::HotPixelSet;
 use crate::kernels;
@@ -144,7 +145,7 @@ pub struct FrameBuilder {
     hot_linear: Vec<usize>,
     /// Checks each chunk pushed through [`Self::push`].
     checker: ChunkChecker,
-    acc: Vec<u32>,
+    acc: Accumulator,
     /// Scratch: the cell index of each event of one counting block.
     cells: Vec<u32>,
     /// Counted (non-hot, for event counts) events in the open frame; for time windows this
@@ -187,7 +188,7 @@ impl FrameBuilder {
             hot_linear: hot.linear_indices(),
             checker: ChunkChecker::new(layout.sensor),
             hot,
-            acc: vec![0; layout.frame_len()],
+            acc: Accumulator::new(layout.frame_len()),
             cells: vec![0; COUNT_BLOCK],
             acc_events: 0,
             mode,
@@ -261,7 +262,7 @@ impl FrameBuilder {
             let hw = self.layout.sensor.pixels();
             for c in 0..self.layout.channels {
                 for &pix in &self.hot_linear {
-                    stats.events_hot += self.acc[c * hw + pix] as u64;
+                    stats.events_hot += self.acc.get(c * hw + pix);
                 }
             }
         }
@@ -284,7 +285,6 @@ impl FrameBuilder {
             &chunk.p[range],
         );
         let split = self.params.polarity == PolarityMode::Split;
-        let acc = &mut self.acc[..];
         let blocks = xs
             .chunks(COUNT_BLOCK)
             .zip(ys.chunks(COUNT_BLOCK))
@@ -295,9 +295,7 @@ impl FrameBuilder {
             // index is in range; the kernel's own verdict only repeats that.
             let valid = kernels::cell_indices(xb, yb, pb, w, h, split, cells);
             debug_assert!(valid);
-            for &c in cells.iter() {
-                acc[c as usize] += 1;
-            }
+            self.acc.add_cells(cells);
         }
         self.acc_events += xs.len() as u64;
     }
@@ -345,10 +343,9 @@ impl FrameBuilder {
         let hw = self.layout.sensor.pixels();
         for c in 0..self.layout.channels {
             for &pix in &self.hot_linear {
-                let v = &mut self.acc[c * hw + pix];
-                self.acc_events -= *v as u64;
-                self.stats.events_hot += *v as u64;
-                *v = 0;
+                let v = self.acc.take(c * hw + pix);
+                self.acc_events -= v;
+                self.stats.events_hot += v;
             }
         }
         let place = Place {
@@ -403,7 +400,7 @@ impl FrameBuilder {
                     self.set_count_first(chunk.t[i]);
                 }
                 let c = if split { chunk.p[i] as usize } else { 0 };
-                self.acc[c * hw + pix] += 1;
+                self.acc.add_one(c * hw + pix);
                 self.acc_events += 1;
                 self.set_count_last(chunk.t[i]);
                 if self.acc_events == target {
@@ -464,11 +461,11 @@ impl FrameBuilder {
             place.id = u32::try_from(self.stats.frames_kept).map_err(|_| {
                 FramesError::InvalidParams("more than 4 billion frames: use longer windows".into())
             })?;
-            sink.frame(place, window_index, &self.acc)?;
+            self.acc.give(place, window_index, sink)?;
             self.stats.frames_kept += 1;
             self.stats.events_in_kept_frames += place.n_events;
         }
-        self.acc.fill(0);
+        self.acc.clear();
         self.acc_events = 0;
         Ok(())
     }

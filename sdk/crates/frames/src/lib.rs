@@ -13,6 +13,7 @@
 
 #![deny(missing_docs)]
 
+mod accumulator;
 pub mod bench;
 pub mod cache;
 mod check;
