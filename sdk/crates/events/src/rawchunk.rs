@@ -160,22 +160,12 @@ pub(crate) fn stored_chunk(
 /// Copies the compressed bytes of the chunk starting at element `offset`, or `None` if the
 /// chunk was never written (HDF5 would return the fill value).
 fn read_raw(ds: &hdf5::Dataset, offset: u64) -> hdf5::Result<Option<RawChunk>> {
-    use hdf5_sys::h5::{haddr_t, hsize_t, HADDR_UNDEF};
+    use hdf5_sys::h5::hsize_t;
+    let Some((addr, size, _)) = stored_chunk(ds, offset)? else {
+        return Ok(None);
+    };
     hdf5::sync::sync(|| unsafe {
         let off: [hsize_t; 1] = [offset as hsize_t];
-        let mut mask: u32 = 0;
-        let mut addr: haddr_t = 0;
-        let mut size: hsize_t = 0;
-        hdf5::h5check(hdf5_sys::h5d::H5Dget_chunk_info_by_coord(
-            ds.id(),
-            off.as_ptr(),
-            &mut mask,
-            &mut addr,
-            &mut size,
-        ))?;
-        if addr == HADDR_UNDEF || size == 0 {
-            return Ok(None);
-        }
         let mut bytes = vec![0u8; size as usize];
         let mut filters: u32 = 0;
         hdf5::h5check(hdf5_sys::h5d::H5Dread_chunk(
@@ -188,7 +178,7 @@ fn read_raw(ds: &hdf5::Dataset, offset: u64) -> hdf5::Result<Option<RawChunk>> {
         Ok(Some(RawChunk {
             bytes,
             mask: filters,
-            addr: addr as u64,
+            addr,
         }))
     })
 }
