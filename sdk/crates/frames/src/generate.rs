@@ -62,10 +62,10 @@ pub trait FrameSink {
     fn frame(&mut self, place: Place, window_index: u64, counts: &[u32])
         -> Result<(), FramesError>;
 
-    /// The same call for a frame counted in 16 bits: the parallel generator
-    /// ([`crate::parallel`]) counts frames of at most 65,535 events in `u16`, which halves
-    /// the memory each frame passes through, and hands them over like this. The default
-    /// widens the counts and calls [`Self::frame`]; sinks that can take `u16` counts as
+    /// The same call for a frame counted in 16 bits: every generator counts frames of at
+    /// most 65,535 events in `u16` (`accumulator`), which halves the memory each frame
+    /// passes through, and hands them over like this. The default widens the counts (one
+    /// allocation per frame) and calls [`Self::frame`]; sinks that can take `u16` counts as
     /// they are (the frames file stores them so) override it.
     fn frame_u16(
         &mut self,
@@ -247,7 +247,7 @@ impl FrameBuilder {
     }
 
     /// Ends the stream: the open (partial) frame is dropped; returns the statistics.
-    pub fn finish(self) -> Result<GenerationStats, FramesError> {
+    pub fn finish(mut self) -> Result<GenerationStats, FramesError> {
         let mut stats = self.stats;
         if let (Some(start), Some(last)) = (self.start, self.last_t) {
             if last < start {
@@ -259,12 +259,8 @@ impl FrameBuilder {
         // Hot events of the dropped partial window were never attributed; count them now
         // so events_hot is the same for every mode.
         if matches!(self.mode, ModeState::Window { .. }) {
-            let hw = self.layout.sensor.pixels();
-            for c in 0..self.layout.channels {
-                for &pix in &self.hot_linear {
-                    stats.events_hot += self.acc.get(c * hw + pix);
-                }
-            }
+            let (channels, hw) = (self.layout.channels, self.layout.sensor.pixels());
+            stats.events_hot += self.acc.remove_hot(&self.hot_linear, channels, hw);
         }
         Ok(stats)
     }
@@ -340,14 +336,10 @@ impl FrameBuilder {
         let ModeState::Window { w, k, end } = self.mode else {
             unreachable!()
         };
-        let hw = self.layout.sensor.pixels();
-        for c in 0..self.layout.channels {
-            for &pix in &self.hot_linear {
-                let v = self.acc.take(c * hw + pix);
-                self.acc_events -= v;
-                self.stats.events_hot += v;
-            }
-        }
+        let (channels, hw) = (self.layout.channels, self.layout.sensor.pixels());
+        let hot = self.acc.remove_hot(&self.hot_linear, channels, hw);
+        self.acc_events -= hot;
+        self.stats.events_hot += hot;
         let place = Place {
             id: 0,
             t_start: end - w,

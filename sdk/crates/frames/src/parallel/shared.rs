@@ -12,6 +12,7 @@ use eventlab_core::Place;
 use eventlab_events::DirectColumns;
 
 use super::plan::{Delimit, Plan};
+use crate::accumulator::Accumulator;
 use crate::generate::FrameSink;
 use crate::subsample::PlaceSubsampler;
 use crate::FramesError;
@@ -135,7 +136,7 @@ impl Shared<'_, '_> {
         &self,
         k: u64,
         mut place: Place,
-        counts: Counts<'_>,
+        counts: &Accumulator,
     ) -> Result<bool, FramesError> {
         let mut turn = lock(&self.turn);
         while turn.next != k {
@@ -149,10 +150,7 @@ impl Shared<'_, '_> {
             place.id = u32::try_from(turn.frames_kept).map_err(|_| {
                 FramesError::InvalidParams("more than 4 billion frames: use longer windows".into())
             })?;
-            match counts {
-                Counts::Narrow(c) => turn.sink.frame_u16(place, k, c)?,
-                Counts::Wide(c) => turn.sink.frame(place, k, c)?,
-            }
+            counts.give(place, k, &mut *turn.sink)?;
             turn.frames_kept += 1;
             turn.events_in_kept_frames += place.n_events;
         }
@@ -161,13 +159,6 @@ impl Shared<'_, '_> {
         self.turn_cv.notify_all();
         Ok(true)
     }
-}
-
-/// A finished frame's counts.
-#[derive(Clone, Copy)]
-pub(super) enum Counts<'a> {
-    Narrow(&'a [u16]),
-    Wide(&'a [u32]),
 }
 
 /// Records a failure if a worker unwinds, so that the others stop waiting for its frames

@@ -8,8 +8,9 @@
 use eventlab_core::Place;
 
 use super::plan::{Delimit, Plan};
-use super::shared::{Counts, Shared, Start};
+use super::shared::{Shared, Start};
 use super::{COUNT_BLOCK, PIECE};
+use crate::accumulator::Accumulator;
 use crate::check::{self, Fault};
 use crate::generate::FrameLayout;
 use crate::kernels;
@@ -17,12 +18,8 @@ use crate::FramesError;
 
 /// One worker's accumulators and buffers.
 pub(super) struct Worker {
-    /// The open frame's counts when it has at most 65,535 events (no count can overflow).
-    narrow: Vec<u16>,
-    /// The open frame's counts otherwise (allocated on first use).
-    wide: Vec<u32>,
-    /// Whether the open frame counts into `wide`.
-    is_wide: bool,
+    /// The open frame's counts.
+    acc: Accumulator,
     cells: Vec<u32>,
     t: Vec<i64>,
     x: Vec<u16>,
@@ -36,9 +33,7 @@ pub(super) struct Worker {
 impl Worker {
     pub(super) fn new(layout: FrameLayout) -> Self {
         Self {
-            narrow: vec![0; layout.frame_len()],
-            wide: Vec::new(),
-            is_wide: false,
+            acc: Accumulator::new(layout.frame_len()),
             cells: vec![0; COUNT_BLOCK],
             t: Vec::new(),
             x: Vec::new(),
@@ -75,7 +70,6 @@ impl Worker {
         let end_k = plan.window_end(k, w);
         let Some((j, prev_j)) = self.scan_to(sh, start, end_k)? else {
             sh.publish(k, None);
-            self.open_frame(plan.end - start.index);
             self.count(sh, start.index..plan.end)?;
             self.remove_hot(plan);
             return Ok(());
@@ -94,7 +88,7 @@ impl Worker {
                     t_end: plan.window_end(e, w),
                     n_events: 0,
                 };
-                if !sh.emit(e, place, Counts::Narrow(&self.narrow))? {
+                if !sh.emit(e, place, &self.acc)? {
                     break;
                 }
             }
@@ -108,7 +102,6 @@ impl Worker {
             }),
         );
         self.expect = j - start.index;
-        self.open_frame(j - start.index);
         self.count(sh, start.index..j)?;
         let hot = self.remove_hot(plan);
         let place = Place {
@@ -117,8 +110,8 @@ impl Worker {
             t_end: end_k,
             n_events: (j - start.index) - hot,
         };
-        sh.emit(k, place, self.counts())?;
-        self.close_frame();
+        sh.emit(k, place, &self.acc)?;
+        self.acc.clear();
         Ok(())
     }
 
@@ -216,7 +209,6 @@ impl Worker {
             prev = t_last;
             pos = hi;
         }
-        self.open_frame(b - a);
         self.count(sh, a..b)?;
         if !last {
             let place = Place {
@@ -225,9 +217,9 @@ impl Worker {
                 t_end: t_last.unwrap_or(0).saturating_add(1),
                 n_events: n,
             };
-            sh.emit(k, place, self.counts())?;
+            sh.emit(k, place, &self.acc)?;
         }
-        self.close_frame();
+        self.acc.clear();
         Ok(())
     }
 
@@ -263,11 +255,10 @@ impl Worker {
                         check::value_fault(at - plan.stream_base, t, (xb[i], yb[i], pb[i]), sensor);
                     return Err(fault.error);
                 }
-                if self.is_wide {
-                    scatter(&mut self.wide, cells);
-                } else {
-                    scatter(&mut self.narrow, cells);
-                }
+                // SAFETY: the kernel accepted every event of this block: x < width,
+                // y < height, p <= 1, so each cell (p * height + y) * width + x is below
+                // channels * height * width, the accumulator's length (the layout's).
+                unsafe { self.acc.add_cells_unchecked(cells) };
             }
             pos = hi;
         }
@@ -283,71 +274,18 @@ impl Worker {
         range: std::ops::Range<u64>,
         order: Fault,
     ) -> FramesError {
-        self.open_frame(range.end - range.start);
         match self.count(sh, range) {
             Ok(()) => order.error,
             Err(e) => e,
         }
     }
 
-    /// Chooses the accumulator for a frame of `events` events: 16 bits when no count can
-    /// exceed 65,535.
-    fn open_frame(&mut self, events: u64) {
-        self.is_wide = events > u64::from(u16::MAX);
-        if self.is_wide && self.wide.is_empty() {
-            self.wide = vec![0; self.narrow.len()];
-        }
-    }
-
-    /// The open frame's counts.
-    fn counts(&self) -> Counts<'_> {
-        if self.is_wide {
-            Counts::Wide(&self.wide)
-        } else {
-            Counts::Narrow(&self.narrow)
-        }
-    }
-
-    /// Zeroes the open frame's accumulator for the next frame.
-    fn close_frame(&mut self) {
-        if self.is_wide {
-            self.wide.fill(0);
-        } else {
-            self.narrow.fill(0);
-        }
-    }
-
     /// Zeroes the hot pixels of the open frame; returns the events they held.
     fn remove_hot(&mut self, plan: &Plan) -> u64 {
-        let hw = plan.layout.sensor.pixels();
-        let mut removed = 0u64;
-        for c in 0..plan.layout.channels {
-            for &pix in &plan.hot_linear {
-                let i = c * hw + pix;
-                removed += if self.is_wide {
-                    u64::from(std::mem::take(&mut self.wide[i]))
-                } else {
-                    u64::from(std::mem::take(&mut self.narrow[i]))
-                };
-            }
-        }
+        let (channels, hw) = (plan.layout.channels, plan.layout.sensor.pixels());
+        let removed = self.acc.remove_hot(&plan.hot_linear, channels, hw);
         self.events_hot += removed;
         removed
-    }
-}
-
-/// Adds one to `acc[c]` for every `c` in `cells`, which [`kernels::cell_indices`]
-/// accepted for this frame's layout (so every `c < acc.len()`).
-#[inline(always)]
-fn scatter<C: Copy + std::ops::Add<Output = C> + From<u8>>(acc: &mut [C], cells: &[u32]) {
-    debug_assert!(cells.iter().all(|&c| (c as usize) < acc.len()));
-    for &c in cells {
-        // SAFETY: the kernel accepted every event of this block: x < width, y < height,
-        // p <= 1, so c = (p * height + y) * width + x < channels * height * width, which is
-        // acc.len() (both accumulators are allocated with the layout's frame_len). Without
-        // the bounds test the loop runs about 3% faster on the frame benchmark.
-        let slot = unsafe { acc.get_unchecked_mut(c as usize) };
-        *slot = *slot + C::from(1);
     }
 }
 
