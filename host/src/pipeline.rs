@@ -278,14 +278,9 @@ fn run_one(
                     eventlab_events::EventReader::open_with(&path, &mapping)
                 }
             };
-            // The frame builder checks every event it counts, so the reader's own streaming
-            // checks would only repeat them, and a reader without them is framed on every
-            // core (eventlab_frames::parallel).
-            r.map(|mut r| {
-                r.set_stream_checks(false);
-                r
-            })
-            .map_err(|e| FramesError::Source(Box::new(e)))
+            // build_frames_file turns the reader's own streaming checks off (the frame
+            // builder checks every event it counts).
+            r.map_err(|e| FramesError::Source(Box::new(e)))
         };
         // The builder's errors name the event, not the file: the context names both.
         let entry = cache

@@ -100,14 +100,9 @@ impl FrameCache {
         source_checksum: &str,
         params: &FrameParams,
     ) -> Result<PathBuf, FramesError> {
-        // The frame builder checks every chunk it counts (and hot-pixel counting checks
-        // coordinates), so the reader's own streaming checks would only repeat them.
-        let mut open = || {
-            let mut reader =
-                eventlab_events::EventReader::open(source_path).map_err(FramesError::source)?;
-            reader.set_stream_checks(false);
-            Ok(reader)
-        };
+        // build_frames_file turns the reader's own streaming checks off.
+        let mut open =
+            || eventlab_events::EventReader::open(source_path).map_err(FramesError::source);
         Ok(self
             .get_or_build_with(source_checksum, params, &mut open)?
             .path)

@@ -25,9 +25,21 @@ pub fn build_frames_file<S: EventSource + Send + 'static>(
     dest: &Path,
 ) -> Result<(PathBuf, GenerationStats), FramesError> {
     params.validate()?;
-    let mut source = open_source()?;
+    // Both passes check every event they use (the frame builder every chunk it counts,
+    // hot-pixel counting the coordinates), so an EventReader's own streaming checks would
+    // only repeat them; without them it is framed on every core.
+    let mut open = || {
+        open_source().map(|mut source| {
+            let any: &mut dyn std::any::Any = &mut source;
+            if let Some(reader) = any.downcast_mut::<EventReader>() {
+                reader.set_stream_checks(false);
+            }
+            source
+        })
+    };
+    let mut source = open()?;
     let layout = layout_for(source.info(), params)?;
-    let hot = resolve_hot_pixels(&params.hot_pixels, layout.sensor, open_source)?;
+    let hot = resolve_hot_pixels(&params.hot_pixels, layout.sensor, &mut open)?;
     let meta = FramesMeta {
         params: params.clone(),
         source_checksum: source_checksum.to_string(),
