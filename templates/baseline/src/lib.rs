@@ -11,10 +11,10 @@
 //! score matrices [n_ref, n_query] with sidecars listing the place ids they cover.
 
 use eventlab_plugin_api::info::StaticInfo;
-use eventlab_plugin_api::types::{Execution, MatrixKind, MatrixOutput, MethodOutput, RunContext};
+use eventlab_plugin_api::types::{Execution, MatrixKind, MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, PluginError};
 use eventlab_sdk::core::{FrameAccess, MatrixKind as CoreKind, ScoreMatrix};
-use eventlab_sdk::frames::FramesFile;
+use eventlab_sdk::plugin_io::{open_frames, written_matrix};
 use serde::{Deserialize, Serialize};
 
 /// Parameters, with defaults from `template.yaml`.
@@ -88,14 +88,9 @@ impl Baseline for TemplateBaseline {
 
     fn parse_results(&self, ctx: &RunContext) -> Result<MethodOutput, PluginError> {
         let path = ctx.output_dir.join(MATRIX_FILE);
-        if !path.exists() {
-            return Err(PluginError::missing_input(format!(
-                "{} was not written",
-                path.display()
-            )));
-        }
+        let matrix = written_matrix(&path, "raw", MatrixKind::Distance)?;
         Ok(MethodOutput::Matrices {
-            matrices: vec![MatrixOutput::new(path, "raw", MatrixKind::Distance).with_primary(true)],
+            matrices: vec![matrix.with_primary(true)],
         })
     }
 
@@ -111,8 +106,7 @@ impl TemplateBaseline {
         &self,
         path: &std::path::Path,
     ) -> Result<(Vec<u32>, Vec<Vec<f32>>), PluginError> {
-        let mut frames =
-            FramesFile::open(path).map_err(|e| PluginError::bad_data(e.to_string()))?;
+        let mut frames = open_frames(path)?;
         let sensor = frames.sensor();
         let (gw, gh) = (self.params.grid[0] as usize, self.params.grid[1] as usize);
         let (w, h) = (sensor.width as usize, sensor.height as usize);

@@ -12,9 +12,10 @@ use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, SequenceFacts, TimeUnitName, TrackRef,
 };
-use eventlab_plugin_api::{Dataset, ErrorCode, PluginError};
+use eventlab_plugin_api::{Dataset, PluginError};
 use eventlab_sdk::core::{atomic, EventChunk, SensorSize, TimeUnit};
 use eventlab_sdk::events::{EventFileMeta, StandardWriter};
+use eventlab_sdk::plugin_io::unknown_sequence;
 use serde::{Deserialize, Serialize};
 
 /// Parameters, with defaults from `template.yaml`.
@@ -125,13 +126,10 @@ impl Dataset for TemplateDataset {
 }
 
 fn sequence_index(name: &str) -> Result<usize, PluginError> {
-    SEQUENCES.iter().position(|s| *s == name).ok_or_else(|| {
-        PluginError::new(
-            ErrorCode::UNKNOWN_NAME,
-            format!("unknown sequence {name:?}"),
-        )
-        .with_hint(format!("known sequences: {}", SEQUENCES.join(", ")))
-    })
+    SEQUENCES
+        .iter()
+        .position(|s| *s == name)
+        .ok_or_else(|| unknown_sequence("sequence", name, SEQUENCES))
 }
 
 /// A bar whose column follows the camera position, with a little deterministic jitter.
