@@ -6,7 +6,7 @@ use eventlab_baseline_sad::{SadBaseline, SadParams};
 use eventlab_core::{MatrixKind, ScoreMatrix};
 use eventlab_plugin_api::types::MethodOutput;
 use eventlab_plugin_api::{Baseline, ErrorCode};
-use eventlab_plugin_testkit::glue::{block_rates, place_events, run_context, write_frames};
+use eventlab_plugin_testkit::glue::{block_rates, run_context, write_traverses};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -24,16 +24,7 @@ fn run_writes_matrices_with_sidecars() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let rates = block_rates(&mut rng, 20);
-    write_frames(
-        &place_events(&rates, &mut rng),
-        &dir.path().join("ref_frames.h5"),
-    )
-    .unwrap();
-    write_frames(
-        &place_events(&rates, &mut rng),
-        &dir.path().join("qry_frames.h5"),
-    )
-    .unwrap();
+    write_traverses(dir.path(), &rates, &mut rng, false).unwrap();
     let ctx = run_context(dir.path(), 1).unwrap();
     let mut b = SadBaseline::new(params()).unwrap();
     b.format_data(&ctx).unwrap();

@@ -6,9 +6,7 @@ use eventlab_baseline_sparse_event::{SparseEventBaseline, SparseEventParams};
 use eventlab_core::{MatrixKind, ScoreMatrix};
 use eventlab_plugin_api::types::{MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, ErrorCode};
-use eventlab_plugin_testkit::glue::{
-    block_rates, place_events, run_context, write_events, write_frames, SENSOR, WINDOW_US,
-};
+use eventlab_plugin_testkit::glue::{block_rates, run_context, write_traverses, SENSOR, WINDOW_US};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -24,16 +22,7 @@ fn run_writes_matrices_sidecars_and_the_run_record() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let rates = block_rates(&mut rng, 25);
-    write_frames(
-        &place_events(&rates, &mut rng),
-        &dir.path().join("ref_frames.h5"),
-    )
-    .unwrap();
-    write_frames(
-        &place_events(&rates, &mut rng),
-        &dir.path().join("qry_frames.h5"),
-    )
-    .unwrap();
+    write_traverses(dir.path(), &rates, &mut rng, false).unwrap();
 
     let ctx = run_context(dir.path(), 5).unwrap();
     let mut b = SparseEventBaseline::new(params()).unwrap();
@@ -106,16 +95,7 @@ fn missing_inputs_are_clear_errors() {
     let mut b = SparseEventBaseline::new(mf).unwrap();
     let rates = vec![vec![1.0f32; SENSOR.pixels()]; 3];
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    write_frames(
-        &place_events(&rates, &mut rng),
-        &dir.path().join("ref_frames.h5"),
-    )
-    .unwrap();
-    write_frames(
-        &place_events(&rates, &mut rng),
-        &dir.path().join("qry_frames.h5"),
-    )
-    .unwrap();
+    write_traverses(dir.path(), &rates, &mut rng, false).unwrap();
     let e = b.run(&ctx).unwrap_err();
     assert_eq!(e.code, ErrorCode::MISSING_INPUT);
     assert!(e.message().contains("ref_events.h5"), "{e}");
@@ -126,11 +106,7 @@ fn event_count_variant_declares_its_own_places() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let rates = block_rates(&mut rng, 25);
-    for name in ["ref", "qry"] {
-        let ev = place_events(&rates, &mut rng);
-        write_frames(&ev, &dir.path().join(format!("{name}_frames.h5"))).unwrap();
-        write_events(&ev, &dir.path().join(format!("{name}_events.h5"))).unwrap();
-    }
+    write_traverses(dir.path(), &rates, &mut rng, true).unwrap();
     let ctx = run_context(dir.path(), 5).unwrap();
     let mut p = params();
     p.multiplier_factor = Some(3);

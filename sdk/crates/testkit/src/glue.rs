@@ -92,6 +92,25 @@ pub fn write_events(ev: &EventChunk, dest: &Path) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", dest.display()))
 }
 
+/// Writes a reference and a query traverse over the places `rates` into `dir` under the
+/// names [`run_context`] reads (`ref_frames.h5`, `qry_frames.h5`, and with `events` also
+/// `ref_events.h5`, `qry_events.h5`), each traverse its own draw of [`place_events`].
+pub fn write_traverses(
+    dir: &Path,
+    rates: &[Vec<f32>],
+    rng: &mut impl Rng,
+    events: bool,
+) -> Result<(), String> {
+    for name in ["ref", "qry"] {
+        let ev = place_events(rates, rng);
+        write_frames(&ev, &dir.join(format!("{name}_frames.h5")))?;
+        if events {
+            write_events(&ev, &dir.join(format!("{name}_events.h5")))?;
+        }
+    }
+    Ok(())
+}
+
 /// A run context over `<dir>/{ref,qry}_{events,frames}.h5` with outputs in
 /// `<dir>/out<seed>` (created), so runs with different seeds never share an output folder.
 pub fn run_context(dir: &Path, seed: u64) -> Result<RunContext, String> {
