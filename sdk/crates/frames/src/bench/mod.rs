@@ -223,19 +223,25 @@ fn read_all_direct(path: &Path, threads: usize) -> Result<u64, FramesError> {
         while at < hi {
             let to = (at + crate::parallel::READ_EVENTS).min(hi);
             direct
-                .read_times(at..to, &mut chunk.t)
-                .and_then(|()| direct.read_values(at..to, &mut chunk.x, &mut chunk.y, &mut chunk.p))
+                .read(at..to, &mut chunk)
                 .map_err(FramesError::source)?;
             at = to;
         }
         Ok(hi.saturating_sub(lo))
     };
+    sum_on_threads(threads, |i| read_share(all.start + i * share))
+}
+
+/// Runs `work(i)` on `threads` threads (`i` = 0, 1, ...) at once; the sum of what they
+/// return, or the first error.
+fn sum_on_threads(
+    threads: usize,
+    work: impl Fn(u64) -> Result<u64, FramesError> + Sync,
+) -> Result<u64, FramesError> {
     std::thread::scope(|scope| {
+        let work = &work;
         let handles: Vec<_> = (0..threads.max(1) as u64)
-            .map(|i| {
-                let read_share = &read_share;
-                scope.spawn(move || read_share(all.start + i * share))
-            })
+            .map(|i| scope.spawn(move || work(i)))
             .collect();
         let mut n = 0;
         for h in handles {
@@ -268,24 +274,12 @@ fn read_all_chunks(path: &Path, threads: usize) -> Result<u64, FramesError> {
             }
             let range = (c * l).max(all.start)..((c + 1) * l).min(all.end);
             direct
-                .read_times(range.clone(), &mut chunk.t)
-                .and_then(|()| {
-                    direct.read_values(range.clone(), &mut chunk.x, &mut chunk.y, &mut chunk.p)
-                })
+                .read(range.clone(), &mut chunk)
                 .map_err(FramesError::source)?;
             n += range.end - range.start;
         }
     };
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads.max(1)).map(|_| scope.spawn(work)).collect();
-        let mut n = 0;
-        for h in handles {
-            n += h
-                .join()
-                .map_err(|_| FramesError::BadEvents("a reading thread panicked".into()))??;
-        }
-        Ok(n)
-    })
+    sum_on_threads(threads, |_| work())
 }
 
 /// Events per read of the "floor, large reads" row: four of the benchmark file's chunks

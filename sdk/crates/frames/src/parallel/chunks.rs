@@ -139,13 +139,10 @@ fn work_on_chunks(sh: &Shared<'_, '_>) {
             return;
         }
         let range = (c * sh.chunk_len).max(events.start)..((c + 1) * sh.chunk_len).min(events.end);
+        // The reader's checks are off on this path: `read` only reads and converts.
         let read = sh
             .direct
-            .read_times(range.clone(), &mut chunk.t)
-            .and_then(|()| {
-                sh.direct
-                    .read_values(range, &mut chunk.x, &mut chunk.y, &mut chunk.p)
-            })
+            .read(range, &mut chunk)
             .map_err(FramesError::source);
         let mut turn = lock(&sh.turn);
         while turn.next != c && turn.failed.is_none() {

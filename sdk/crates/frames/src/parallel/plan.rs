@@ -67,7 +67,10 @@ impl Plan {
         let mut at = e0;
         while at < first {
             let hi = (at + PIECE).min(first);
-            read_chunk(direct, at..hi, &mut chunk)?;
+            // The reader's checks are off on this path: `read` only reads and converts.
+            direct
+                .read(at..hi, &mut chunk)
+                .map_err(FramesError::source)?;
             checker.check(&chunk)?;
             at = hi;
         }
@@ -124,15 +127,4 @@ fn lower_bound(
         }
     }
     Ok(lo)
-}
-
-fn read_chunk(
-    direct: &DirectColumns,
-    range: std::ops::Range<u64>,
-    chunk: &mut EventChunk,
-) -> Result<(), FramesError> {
-    direct
-        .read_times(range.clone(), &mut chunk.t)
-        .and_then(|()| direct.read_values(range, &mut chunk.x, &mut chunk.y, &mut chunk.p))
-        .map_err(FramesError::source)
 }
