@@ -4,7 +4,7 @@
 //! known names in the message, so every plugin reports these cases the same way.
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use eventlab_frames::FramesFile;
 use eventlab_plugin_api::types::{MatrixKind, MatrixOutput};
@@ -33,8 +33,14 @@ pub fn written_matrix(
     Ok(MatrixOutput::new(path, name, kind))
 }
 
-/// Every matrix `<dir>/<name>.npy` of `names` as [`written_matrix`], the last one primary
-/// (the headline).
+/// Where a run writes its matrix `name`: `<dir>/<name>.npy`, where [`written_matrices`]
+/// looks for it.
+pub fn matrix_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.npy"))
+}
+
+/// Every matrix [`matrix_path`]`(dir, name)` of `names` as [`written_matrix`], the last
+/// one primary (the headline).
 pub fn written_matrices(
     dir: &Path,
     names: &[String],
@@ -45,8 +51,7 @@ pub fn written_matrices(
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            let path = dir.join(format!("{name}.npy"));
-            Ok(written_matrix(&path, name, kind)?.with_primary(i == last))
+            Ok(written_matrix(&matrix_path(dir, name), name, kind)?.with_primary(i == last))
         })
         .collect()
 }

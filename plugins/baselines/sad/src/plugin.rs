@@ -13,7 +13,7 @@
 use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{Execution, MatrixKind, MethodOutput, RunContext};
 use eventlab_plugin_api::{Baseline, PluginError};
-use eventlab_sdk::plugin_io::{open_frames, written_matrices};
+use eventlab_sdk::plugin_io::{matrix_path, open_frames, written_matrices};
 
 use crate::error::SadError;
 use crate::params::SadParams;
@@ -71,7 +71,7 @@ impl Baseline for SadBaseline {
         let mut query = open_frames(&ctx.query.frames_path)?;
         let matrices = run(&mut reference, &mut query, &self.params).map_err(to_plugin_error)?;
         for m in &matrices {
-            let path = ctx.output_dir.join(format!("{}.npy", m.name));
+            let path = matrix_path(&ctx.output_dir, &m.name);
             m.write(&path)
                 .map_err(|e| PluginError::io(format!("cannot write {}: {e}", path.display())))?;
         }

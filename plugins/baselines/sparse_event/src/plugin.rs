@@ -29,7 +29,7 @@ use eventlab_plugin_api::types::{
     Execution, MatrixKind, MethodOutput, MethodPlace, MethodPlaces, RunContext,
 };
 use eventlab_plugin_api::{Baseline, PluginError};
-use eventlab_sdk::plugin_io::{open_frames, written_matrices};
+use eventlab_sdk::plugin_io::{matrix_path, open_frames, written_matrices};
 use serde::Serialize;
 
 use crate::error::SparseEventError;
@@ -71,10 +71,6 @@ struct Timings {
     query_descriptors: f64,
     distances: f64,
     sequence: f64,
-}
-
-fn matrix_file(name: &str) -> String {
-    format!("{name}.npy")
 }
 
 /// The names of the matrices a run with `params` writes, headline last.
@@ -197,7 +193,7 @@ fn write_outputs(
 ) -> Result<(), PluginError> {
     let mut written: Vec<PathBuf> = Vec::new();
     for m in &out.matrices {
-        let path = dir.join(matrix_file(&m.name));
+        let path = matrix_path(dir, &m.name);
         m.write(&path)
             .map_err(|e| PluginError::io(format!("cannot write {}: {e}", path.display())))?;
         written.push(path);

@@ -26,7 +26,7 @@ use eventlab_groundtruth::write_track_csv;
 use eventlab_plugin_api::info::StaticInfo;
 use eventlab_plugin_api::types::{
     DatasetDescription, PrepareRequest, PreparedSequence, RemoteFile, SequenceFacts, TimeUnitName,
-    TimeValue, TrackRef,
+    TrackRef,
 };
 use eventlab_plugin_api::{Dataset, PluginError};
 
@@ -287,10 +287,7 @@ impl Dataset for FastSlow {
                 .map_err(PluginError::other)?,
             time_unit: TimeUnitName::Us,
             sensor: self.params.sensor,
-            start_offset: s.start_offset.map(|o| TimeValue {
-                value: o.value,
-                unit: o.unit,
-            }),
+            start_offset: s.start_offset.map(TimeParam::to_time_value),
             hot_pixels_path: None,
             track: self.position_track(request)?,
             events_sha256: None,
