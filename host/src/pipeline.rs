@@ -263,20 +263,21 @@ fn run_one(
     for t in traverses {
         let params = frame_params(cfg, index, &t.prepared);
         let path = t.prepared.events_path.clone();
-        let layout = t.prepared.layout.clone();
+        // Parsed once: the source is opened once per pass (hot pixels, then frames).
+        let mapping: Result<Option<eventlab_events::LayoutMapping>, String> = t
+            .prepared
+            .layout
+            .clone()
+            .map(serde_json::from_value)
+            .transpose()
+            .map_err(|e| format!("bad layout mapping for {}: {e}", path.display()));
         let mut open = || -> Result<eventlab_events::EventReader, FramesError> {
-            let r = match &layout {
+            let mapping = mapping
+                .as_ref()
+                .map_err(|e| FramesError::InvalidParams(e.clone()))?;
+            let r = match mapping {
                 None => eventlab_events::EventReader::open(&path),
-                Some(l) => {
-                    let mapping: eventlab_events::LayoutMapping = serde_json::from_value(l.clone())
-                        .map_err(|e| {
-                            FramesError::InvalidParams(format!(
-                                "bad layout mapping for {}: {e}",
-                                path.display()
-                            ))
-                        })?;
-                    eventlab_events::EventReader::open_with(&path, &mapping)
-                }
+                Some(m) => eventlab_events::EventReader::open_with(&path, m),
             };
             // build_frames_file turns the reader's own streaming checks off (the frame
             // builder checks every event it counts).
